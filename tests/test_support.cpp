@@ -1,0 +1,48 @@
+#include "test_support.h"
+
+#include <sys/wait.h>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+namespace sheer::test {
+
+std::string ModelsDir() {
+  const char* env = std::getenv("SHEER_MODELS");
+  return env && *env ? env : SHEER_MODELS_DIR;
+}
+
+std::string ModelPath(const std::string& relative) {
+  std::filesystem::path p = std::filesystem::path(ModelsDir()) / relative;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+std::string TempDir() {
+  static int counter = 0;
+  std::filesystem::path base = std::filesystem::temp_directory_path() /
+                               ("sheer-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::create_directories(base);
+  return base.string();
+}
+
+std::string WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+CommandResult RunSheer(const std::string& arguments) {
+  CommandResult result;
+  std::string command = std::string("'") + SHEER_BINARY + "' " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+}  // namespace sheer::test
