@@ -15,9 +15,8 @@ enum class MaterialType : uint32_t {
 };
 
 // Woven cloth parameters (DESIGN.md section 4).
+// The yarn's roughness r and index n2 are Material::roughness and Material::ior.
 struct WovenParams {
-  float roughness = 0.35f;       // r: GGX roughness of the yarn surface, alpha = r^2, in [0.02, 1]
-  float ior = 1.46f;             // n2: refractive index of the fibre (polyester about 1.5), in [1, 3]
   float warp_cover = 0.45f;      // d_w = warp yarn density x yarn width, in [0, 1)
   float weft_cover = 0.45f;      // d_f = weft yarn density x yarn width, in [0, 1)
   float thickness_ratio = 0.6f;  // s = yarn thickness / yarn width, in [0, 10]
@@ -30,10 +29,12 @@ struct Material {
   MaterialType type = MaterialType::kLambert;
   Vec3 color = Vec3(0.8f);     // diffuse albedo, mirror reflectance, glass tint or yarn colour
   Vec3 specular = Vec3(0.0f);  // glossy: specular colour (GGX reflection weight)
-  float roughness = 0.3f;      // glossy: GGX roughness r (alpha = r^2)
-  float ior = 1.5f;            // glass: refractive index
+  float roughness = 0.35f;     // glossy, woven: GGX roughness r (alpha = r^2)
+  float ior = 1.5f;            // glass, woven: refractive index n2 (n1 = 1)
   Vec3 emission = Vec3(0.0f);  // emitted radiance (area emitters of OBJ files)
   WovenParams woven;
+  float yarn_density = 0;  // woven: yarns per mm, when given (sets the covers with yarn_width)
+  float yarn_width = 0;    // woven: yarn width in mm, when given
 };
 
 }  // namespace sheer
