@@ -94,7 +94,7 @@ sheer_stage(bsdf sheer_base)
 sheer_stage(scene sheer_bsdf tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 sheer_stage(kdtree sheer_scene)
 sheer_stage(cloth sheer_scene)
-sheer_stage(render sheer_kdtree sheer_bsdf)
+sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 
 if(SHEER_VIEWER)
   pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
