@@ -53,6 +53,17 @@ struct CurtainDesc {
   int substeps = 20;                   // per 1/60 s step
   bool sliding_rings = false;
   bool tethers = true;
+  float wall_gap = 0.05f;         // metres from the rod back to the window wall plane z = rod_start.z - wall_gap
+  float drag_coefficient = 0.5f;  // aerodynamic drag of a cloth triangle (porous voile: below a plate's 1)
+  float lift_coefficient = 0.3f;  // aerodynamic lift of a cloth triangle
+};
+
+// A solid the curtain collides with (furniture): an axis-aligned box [lo, hi] or a sphere.
+struct Collider {
+  enum Type { kBox, kSphere } type = kBox;
+  Vec3 lo, hi;
+  Vec3 center;
+  float radius = 0;
 };
 
 struct WindDesc {
@@ -82,6 +93,7 @@ struct Scene {
   Vec3 ambient = Vec3(0.05f);  // ambient radiance (L_ambient of the Whitted model)
   Camera camera;
   CurtainDesc curtain;
+  std::vector<Collider> colliders;
   WindDesc wind;
   AnimationDesc animation;
   RenderSettings render;
