@@ -1,0 +1,735 @@
+// ZhouBuilder<B>: the Zhou et al. 2008 kd-tree build as a sequence of data-parallel steps, written
+// once for every backend. Included by zhou.cpp (CpuBackend) and kdtree.cu (CudaBackend).
+#pragma once
+
+#include <thrust/copy.h>
+#include <thrust/functional.h>
+#include <thrust/reduce.h>
+#include <thrust/scan.h>
+
+#include <chrono>
+#include <vector>
+
+#include "base/error.h"
+#include "kdtree/clip.h"
+#include "kdtree/kdtree.h"
+
+namespace sheer {
+
+namespace zhou {
+
+// Guards of the large-node stage: a node at this depth, or after this many splits that did not
+// reduce its larger child, is handed on (to the small stage, or as a leaf when over T).
+constexpr uint32_t kMaxLargeDepth = 40;
+constexpr uint32_t kMaxBadSplits = 3;
+// Runaway duplication guard: once a level holds more references than this many per triangle,
+// its nodes become leaves (each level at most doubles the references, so memory stays bounded).
+constexpr uint32_t kMaxReferencesPerTriangle = 4;
+// Per small root, the subtree may use at most this many nodes and leaf references per triangle.
+constexpr uint32_t kSmallNodeBudget = 4;
+constexpr uint32_t kSmallRefBudget = 4;
+// Build-node kinds: 0..2 interior split axis, 3 handed to the small stage.
+constexpr uint32_t kSmallRootKind = 3;
+constexpr uint32_t kNoParent = 0xffffffffu;
+
+SHEER_CPU_GPU inline int Popcount(uint64_t x) {
+#if defined(__CUDA_ARCH__)
+  return __popcll(x);
+#else
+  return __builtin_popcountll(x);
+#endif
+}
+
+SHEER_CPU_GPU inline int LowestBit(uint64_t x) {
+#if defined(__CUDA_ARCH__)
+  return __ffsll((long long)x) - 1;
+#else
+  return __builtin_ctzll(x);
+#endif
+}
+
+struct AabbUnion {
+  SHEER_CPU_GPU Aabb operator()(const Aabb& a, const Aabb& b) const { return Union(a, b); }
+};
+
+// Per child of a level: how many large nodes, small roots, and references of each it adds.
+struct ChildCounts {
+  uint32_t large = 0, small = 0, large_refs = 0, small_refs = 0;
+};
+struct ChildCountsPlus {
+  SHEER_CPU_GPU ChildCounts operator()(const ChildCounts& a, const ChildCounts& b) const {
+    ChildCounts c;
+    c.large = a.large + b.large;
+    c.small = a.small + b.small;
+    c.large_refs = a.large_refs + b.large_refs;
+    c.small_refs = a.small_refs + b.small_refs;
+    return c;
+  }
+};
+
+// Child cell of a split node (side 0: below the plane).
+SHEER_CPU_GPU inline Aabb ChildCell(Aabb cell, int axis, float split, int side) {
+  if (side == 0)
+    cell.hi[axis] = split;
+  else
+    cell.lo[axis] = split;
+  return cell;
+}
+
+// Which side of a candidate plane a (clipped) triangle box belongs to. A box lying flat in the
+// plane goes below, so it is never lost.
+SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
+  return b.lo[axis] < split || (b.lo[axis] == split && b.hi[axis] == split);
+}
+SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
+
+}  // namespace zhou
+
+template <class B>
+struct ZhouBuffers {
+  template <class T>
+  using Vector = typename B::template Vector<T>;
+  // Triangle references of the active level (double-buffered by level parity)
+  Vector<uint32_t> ref_tri[2], ref_node[2];
+  Vector<Aabb> ref_box[2];
+  Vector<Aabb> box_below, box_above;
+  Vector<uint32_t> flag_below, flag_above, scan_below, scan_above;
+  // Active large nodes of the level
+  Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
+  Vector<Aabb> act_cell[2];
+  Vector<uint32_t> act_keys;
+  Vector<Aabb> act_tight;
+  Vector<uint32_t> act_axis, act_cut;
+  Vector<float> act_split;
+  Vector<zhou::ChildCounts> child_counts, child_scan;
+  Vector<Aabb> child_cell;
+  // Build nodes of the large stage (children allocated in pairs)
+  Vector<uint32_t> bn_kind, bn_child;
+  Vector<float> bn_split;
+  Vector<uint32_t> bn_size, bn_refs, bn_addr, bn_ref_offset;
+  // Small roots and their references
+  Vector<Aabb> sr_cell;
+  Vector<uint32_t> sr_first, sr_count, sr_depth, sr_node;
+  Vector<uint32_t> sref_tri;
+  Vector<Aabb> sref_box;
+  Vector<uint32_t> sr_node_budget, sr_ref_budget, sr_nodes_used, sr_refs_used;
+  Vector<KdNode> sub_nodes;
+  Vector<uint32_t> sub_refs;
+  // Host copies for the statistics
+  thrust::host_vector<KdNode> host_nodes;
+  std::vector<uint32_t> level_begin;
+};
+
+namespace zhou {
+
+using Clock = std::chrono::steady_clock;
+inline double Milliseconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Init: a box per triangle; the root cell bounds them all.
+template <class B>
+Aabb InitStage(const TriangleView& tris, ZhouBuffers<B>& z) {
+  uint32_t n = tris.count;
+  z.ref_tri[0].resize(n);
+  z.ref_node[0].resize(n);
+  z.ref_box[0].resize(n);
+  uint32_t* ref_tri = Data(z.ref_tri[0]);
+  uint32_t* ref_node = Data(z.ref_node[0]);
+  Aabb* ref_box = Data(z.ref_box[0]);
+  ParallelFor<B>("kdtree.init", n, [=] SHEER_CPU_GPU(int64_t i) {
+    ref_tri[i] = uint32_t(i);
+    ref_node[i] = 0;
+    ref_box[i] = tris.Bounds(uint32_t(i));
+  });
+  return thrust::reduce(B::Policy(), ref_box, ref_box + n, Aabb(), AabbUnion());
+}
+
+// One breadth-first level of the large-node stage. Returns the number of large nodes of the next level.
+template <class B>
+uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs,
+                        uint32_t child_base, uint32_t* next_refs) {
+  int nxt = cur ^ 1;
+  const uint32_t* ref_tri = Data(z.ref_tri[cur]);
+  const uint32_t* ref_node = Data(z.ref_node[cur]);
+  const Aabb* ref_box = Data(z.ref_box[cur]);
+  const uint32_t* act_id = Data(z.act_id[cur]);
+  const uint32_t* act_first = Data(z.act_first[cur]);
+  const uint32_t* act_depth = Data(z.act_depth[cur]);
+  const uint32_t* act_bad = Data(z.act_bad[cur]);
+  const Aabb* act_cell = Data(z.act_cell[cur]);
+
+  // Tight node boxes: segmented reduction of the references' boxes over node ids
+  z.act_keys.resize(nodes);
+  z.act_tight.resize(nodes);
+  thrust::reduce_by_key(B::Policy(), ref_node, ref_node + refs, ref_box, Data(z.act_keys), Data(z.act_tight),
+                        thrust::equal_to<uint32_t>(), AabbUnion());
+
+  // Split each node: empty-space cut where one side is more than Ce empty, else the spatial median
+  z.act_axis.resize(nodes);
+  z.act_cut.resize(nodes);
+  z.act_split.resize(nodes);
+  uint32_t* act_axis = Data(z.act_axis);
+  uint32_t* act_cut = Data(z.act_cut);
+  float* act_split = Data(z.act_split);
+  const Aabb* act_tight = Data(z.act_tight);
+  uint32_t* bn_kind = Data(z.bn_kind);
+  uint32_t* bn_child = Data(z.bn_child);
+  float* bn_split = Data(z.bn_split);
+  ParallelFor<B>("kdtree.large.split", nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    Aabb cell = act_cell[i];
+    Aabb tight = Intersection(act_tight[i], cell);
+    Vec3 extent = cell.Extent();
+    int axis = 0;
+    float split = 0, best_gap = kEmptySpaceRatio;
+    uint32_t cut = 0;  // 1: the part below the plane is empty, 2: the part above
+    for (int a = 0; a < 3; ++a) {
+      if (!(extent[a] > 0)) continue;
+      float below = (tight.lo[a] - cell.lo[a]) / extent[a];
+      float above = (cell.hi[a] - tight.hi[a]) / extent[a];
+      if (below > best_gap) {
+        best_gap = below;
+        axis = a;
+        split = tight.lo[a];
+        cut = 1;
+      }
+      if (above > best_gap) {
+        best_gap = above;
+        axis = a;
+        split = tight.hi[a];
+        cut = 2;
+      }
+    }
+    if (cut == 0) {
+      axis = MaxAxis(tight.Extent());
+      split = 0.5f * (tight.lo[axis] + tight.hi[axis]);
+    }
+    act_axis[i] = uint32_t(axis);
+    act_cut[i] = cut;
+    act_split[i] = split;
+    uint32_t id = act_id[i];
+    bn_kind[id] = uint32_t(axis);
+    bn_split[id] = split;
+    bn_child[id] = child_base + 2 * uint32_t(i);
+  });
+
+  // Classify references; straddling triangles are clipped to each child cell
+  z.flag_below.resize(refs + 1);
+  z.flag_above.resize(refs + 1);
+  z.scan_below.resize(refs + 1);
+  z.scan_above.resize(refs + 1);
+  z.box_below.resize(refs);
+  z.box_above.resize(refs);
+  uint32_t* flag_below = Data(z.flag_below);
+  uint32_t* flag_above = Data(z.flag_above);
+  Aabb* box_below = Data(z.box_below);
+  Aabb* box_above = Data(z.box_above);
+  ParallelFor<B>("kdtree.large.classify", refs + 1, [=] SHEER_CPU_GPU(int64_t k) {
+    if (k == refs) {
+      flag_below[k] = flag_above[k] = 0;
+      return;
+    }
+    uint32_t i = ref_node[k];
+    int axis = int(act_axis[i]);
+    float split = act_split[i];
+    uint32_t cut = act_cut[i];
+    Aabb b = ref_box[k];
+    bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
+    bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
+    Aabb bb = b, ba = b;
+    if (below && above) {
+      uint32_t t = ref_tri[k];
+      bb = ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], ChildCell(b, axis, split, 0));
+      ba = ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], ChildCell(b, axis, split, 1));
+      below = !bb.Empty();
+      above = !ba.Empty();
+    }
+    flag_below[k] = below;
+    flag_above[k] = above;
+    box_below[k] = bb;
+    box_above[k] = ba;
+  });
+  thrust::exclusive_scan(B::Policy(), flag_below, flag_below + refs + 1, Data(z.scan_below));
+  thrust::exclusive_scan(B::Policy(), flag_above, flag_above + refs + 1, Data(z.scan_above));
+  const uint32_t* scan_below = Data(z.scan_below);
+  const uint32_t* scan_above = Data(z.scan_above);
+
+  // Children: large ones stay in the stage, the rest become small roots
+  uint32_t children = 2 * nodes;
+  z.child_counts.resize(children + 1);
+  z.child_scan.resize(children + 1);
+  z.child_cell.resize(children);
+  ChildCounts* child_counts = Data(z.child_counts);
+  Aabb* child_cell = Data(z.child_cell);
+  ParallelFor<B>("kdtree.large.children", children + 1, [=] SHEER_CPU_GPU(int64_t c) {
+    if (c == children) {
+      child_counts[c] = ChildCounts();
+      return;
+    }
+    uint32_t i = uint32_t(c) >> 1;
+    int side = int(c & 1);
+    uint32_t first = act_first[i], end = act_first[i + 1];
+    uint32_t below = scan_below[end] - scan_below[first];
+    uint32_t above = scan_above[end] - scan_above[first];
+    uint32_t count = side == 0 ? below : above;
+    uint32_t parent = end - first;
+    uint32_t larger = below > above ? below : above;
+    uint32_t bad = act_bad[i] + (act_cut[i] == 0 && larger >= parent ? 1u : 0u);
+    uint32_t depth = act_depth[i] + 1;
+    bool large = count > kLargeNodeSize && depth < kMaxLargeDepth && bad < kMaxBadSplits;
+    ChildCounts cc;
+    cc.large = large;
+    cc.small = !large;
+    cc.large_refs = large ? count : 0;
+    cc.small_refs = large ? 0 : count;
+    child_counts[c] = cc;
+    child_cell[c] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
+  });
+  thrust::exclusive_scan(B::Policy(), child_counts, child_counts + children + 1, Data(z.child_scan), ChildCounts(),
+                         ChildCountsPlus());
+  ChildCounts total = B::Read(Data(z.child_scan) + children);
+
+  // Grow the next level's arrays, the small roots, and the build nodes
+  uint32_t sr_base = uint32_t(z.sr_cell.size());
+  uint32_t sref_base = uint32_t(z.sref_tri.size());
+  z.act_id[nxt].resize(total.large);
+  z.act_first[nxt].resize(total.large + 1);
+  z.act_depth[nxt].resize(total.large);
+  z.act_bad[nxt].resize(total.large);
+  z.act_cell[nxt].resize(total.large);
+  z.ref_tri[nxt].resize(total.large_refs);
+  z.ref_node[nxt].resize(total.large_refs);
+  z.ref_box[nxt].resize(total.large_refs);
+  for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(sr_base + total.small);
+  z.sr_cell.resize(sr_base + total.small);
+  z.sref_tri.resize(sref_base + total.small_refs);
+  z.sref_box.resize(sref_base + total.small_refs);
+  z.bn_kind.resize(child_base + children);
+  z.bn_child.resize(child_base + children);
+  z.bn_split.resize(child_base + children);
+  bn_kind = Data(z.bn_kind);
+  bn_child = Data(z.bn_child);
+
+  const ChildCounts* child_scan = Data(z.child_scan);
+  uint32_t* n_id = Data(z.act_id[nxt]);
+  uint32_t* n_first = Data(z.act_first[nxt]);
+  uint32_t* n_depth = Data(z.act_depth[nxt]);
+  uint32_t* n_bad = Data(z.act_bad[nxt]);
+  Aabb* n_cell = Data(z.act_cell[nxt]);
+  Aabb* sr_cell = Data(z.sr_cell);
+  uint32_t* sr_first = Data(z.sr_first);
+  uint32_t* sr_count = Data(z.sr_count);
+  uint32_t* sr_depth = Data(z.sr_depth);
+  uint32_t* sr_node = Data(z.sr_node);
+  uint32_t total_large_refs = total.large_refs;
+  ParallelFor<B>("kdtree.large.emit", children, [=] SHEER_CPU_GPU(int64_t c) {
+    uint32_t i = uint32_t(c) >> 1;
+    uint32_t id = child_base + uint32_t(c);
+    ChildCounts cc = child_counts[c], at = child_scan[c];
+    uint32_t first = act_first[i], end = act_first[i + 1];
+    uint32_t below = scan_below[end] - scan_below[first];
+    uint32_t above = scan_above[end] - scan_above[first];
+    uint32_t larger = below > above ? below : above;
+    uint32_t bad = act_bad[i] + (act_cut[i] == 0 && larger >= end - first ? 1u : 0u);
+    if (cc.large) {
+      n_id[at.large] = id;
+      n_first[at.large] = at.large_refs;
+      n_depth[at.large] = act_depth[i] + 1;
+      n_bad[at.large] = bad;
+      n_cell[at.large] = child_cell[c];
+    } else {
+      uint32_t r = sr_base + at.small;
+      bn_kind[id] = kSmallRootKind;
+      bn_child[id] = r;
+      sr_cell[r] = child_cell[c];
+      sr_first[r] = sref_base + at.small_refs;
+      sr_count[r] = cc.small_refs;
+      sr_depth[r] = act_depth[i] + 1;
+      sr_node[r] = id;
+    }
+    if (c == children - 1) n_first[at.large + cc.large] = total_large_refs;
+  });
+
+  // Scatter the references to their children
+  uint32_t* n_ref_tri = Data(z.ref_tri[nxt]);
+  uint32_t* n_ref_node = Data(z.ref_node[nxt]);
+  Aabb* n_ref_box = Data(z.ref_box[nxt]);
+  uint32_t* sref_tri = Data(z.sref_tri);
+  Aabb* sref_box = Data(z.sref_box);
+  ParallelFor<B>("kdtree.large.scatter", refs, [=] SHEER_CPU_GPU(int64_t k) {
+    uint32_t i = ref_node[k];
+    uint32_t first = act_first[i];
+    for (int side = 0; side < 2; ++side) {
+      if (!(side == 0 ? flag_below[k] : flag_above[k])) continue;
+      uint32_t pos = side == 0 ? scan_below[k] - scan_below[first] : scan_above[k] - scan_above[first];
+      uint32_t c = 2 * i + uint32_t(side);
+      Aabb box = side == 0 ? box_below[k] : box_above[k];
+      if (child_counts[c].large) {
+        uint32_t dst = child_scan[c].large_refs + pos;
+        n_ref_tri[dst] = ref_tri[k];
+        n_ref_node[dst] = child_scan[c].large;
+        n_ref_box[dst] = box;
+      } else {
+        uint32_t dst = sref_base + child_scan[c].small_refs + pos;
+        sref_tri[dst] = ref_tri[k];
+        sref_box[dst] = box;
+      }
+    }
+  });
+  *next_refs = total.large_refs;
+  return total.large;
+}
+
+// Ends the large-node stage early: every active node of the level becomes a leaf.
+template <class B>
+void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
+  uint32_t sr_base = uint32_t(z.sr_cell.size());
+  uint32_t sref_base = uint32_t(z.sref_tri.size());
+  for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(sr_base + nodes);
+  z.sr_cell.resize(sr_base + nodes);
+  z.sref_tri.resize(sref_base + refs);
+  z.sref_box.resize(sref_base + refs);
+  thrust::copy(B::Policy(), Data(z.ref_tri[cur]), Data(z.ref_tri[cur]) + refs, Data(z.sref_tri) + sref_base);
+  thrust::copy(B::Policy(), Data(z.ref_box[cur]), Data(z.ref_box[cur]) + refs, Data(z.sref_box) + sref_base);
+  const uint32_t* act_id = Data(z.act_id[cur]);
+  const uint32_t* act_first = Data(z.act_first[cur]);
+  const uint32_t* act_depth = Data(z.act_depth[cur]);
+  const Aabb* act_cell = Data(z.act_cell[cur]);
+  uint32_t* bn_kind = Data(z.bn_kind);
+  uint32_t* bn_child = Data(z.bn_child);
+  Aabb* sr_cell = Data(z.sr_cell);
+  uint32_t* sr_first = Data(z.sr_first);
+  uint32_t* sr_count = Data(z.sr_count);
+  uint32_t* sr_depth = Data(z.sr_depth);
+  uint32_t* sr_node = Data(z.sr_node);
+  ParallelFor<B>("kdtree.large.handoff", nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t r = sr_base + uint32_t(i), id = act_id[i];
+    bn_kind[id] = kSmallRootKind;
+    bn_child[id] = r;
+    sr_cell[r] = act_cell[i];
+    sr_first[r] = sref_base + act_first[i];
+    sr_count[r] = act_first[i + 1] - act_first[i];
+    sr_depth[r] = act_depth[i];
+    sr_node[r] = id;
+  });
+}
+
+// Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
+// with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
+template <class B>
+void SmallNodeStage(ZhouBuffers<B>& z) {
+  uint32_t roots = uint32_t(z.sr_cell.size());
+  z.sr_node_budget.resize(roots + 1);
+  z.sr_ref_budget.resize(roots + 1);
+  z.sr_nodes_used.resize(roots);
+  z.sr_refs_used.resize(roots);
+  const uint32_t* sr_count = Data(z.sr_count);
+  uint32_t* node_budget = Data(z.sr_node_budget);
+  uint32_t* ref_budget = Data(z.sr_ref_budget);
+  ParallelFor<B>("kdtree.small.budget", roots + 1, [=] SHEER_CPU_GPU(int64_t r) {
+    uint32_t n = r < roots ? sr_count[r] : 0;
+    bool splits = n > 0 && n <= kLargeNodeSize;
+    node_budget[r] = r < roots ? (splits ? kSmallNodeBudget * n + 1 : 1) : 0;
+    ref_budget[r] = splits ? kSmallRefBudget * n : n;
+  });
+  thrust::exclusive_scan(B::Policy(), node_budget, node_budget + roots + 1, node_budget);
+  thrust::exclusive_scan(B::Policy(), ref_budget, ref_budget + roots + 1, ref_budget);
+  z.sub_nodes.resize(B::Read(node_budget + roots));
+  z.sub_refs.resize(B::Read(ref_budget + roots));
+
+  const Aabb* sr_cell = Data(z.sr_cell);
+  const uint32_t* sr_first = Data(z.sr_first);
+  const uint32_t* sr_depth = Data(z.sr_depth);
+  const uint32_t* sref_tri = Data(z.sref_tri);
+  const Aabb* sref_box = Data(z.sref_box);
+  KdNode* sub_nodes = Data(z.sub_nodes);
+  uint32_t* sub_refs = Data(z.sub_refs);
+  uint32_t* nodes_used = Data(z.sr_nodes_used);
+  uint32_t* refs_used = Data(z.sr_refs_used);
+  ParallelFor<B>("kdtree.small.build", roots, [=] SHEER_CPU_GPU(int64_t r) {
+    uint32_t n = sr_count[r], first = sr_first[r];
+    KdNode* out_nodes = sub_nodes + node_budget[r];
+    uint32_t* out_refs = sub_refs + ref_budget[r];
+    uint32_t max_nodes = node_budget[r + 1] - node_budget[r];
+    uint32_t max_refs = ref_budget[r + 1] - ref_budget[r];
+    if (n == 0 || n > kLargeNodeSize) {
+      out_nodes[0] = KdNode::Leaf(n, 0);
+      for (uint32_t k = 0; k < n; ++k) out_refs[k] = sref_tri[first + k];
+      nodes_used[r] = 1;
+      refs_used[r] = n;
+      return;
+    }
+    // Split candidates: the 6 box planes of each triangle, with masks of the triangles below and above
+    constexpr int kMaxCandidates = 6 * kLargeNodeSize;
+    float cand_pos[kMaxCandidates];
+    uint64_t cand_below[kMaxCandidates], cand_above[kMaxCandidates];
+    const Aabb* boxes = sref_box + first;
+    for (uint32_t j = 0; j < n; ++j)
+      for (int e = 0; e < 6; ++e) {
+        int axis = e >> 1;
+        float s = (e & 1) ? boxes[j].hi[axis] : boxes[j].lo[axis];
+        uint64_t below = 0, above = 0;
+        for (uint32_t m = 0; m < n; ++m) {
+          if (GoesBelow(boxes[m], axis, s)) below |= uint64_t(1) << m;
+          if (GoesAbove(boxes[m], axis, s)) above |= uint64_t(1) << m;
+        }
+        cand_pos[6 * j + e] = s;
+        cand_below[6 * j + e] = below;
+        cand_above[6 * j + e] = above;
+      }
+    // Depth-first over the subtree, preorder; the right child's index is patched into its parent
+    struct Item {
+      uint64_t set;
+      Aabb cell;
+      uint32_t depth, parent;
+    };
+    Item stack[kMaxTreeDepth + 4];
+    int sp = 0;
+    uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
+    stack[sp++] = {all, sr_cell[r], sr_depth[r], kNoParent};
+    uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
+    while (sp > 0) {
+      Item it = stack[--sp];
+      uint32_t me = used_nodes++;
+      if (it.parent != kNoParent) out_nodes[it.parent].bits |= me << 2;
+      int count = Popcount(it.set);
+      // Eq. (6): SAH(x) = C_ts + (|L & set| A_L + |R & set| A_R) / A, candidates strictly inside
+      float best = kIntersectCost * float(count);
+      int best_c = -1;
+      int best_below = 0, best_above = 0;
+      float area = it.cell.SurfaceArea();
+      if (count > 0 && area > 0 && it.depth < uint32_t(kMaxTreeDepth)) {
+        Vec3 ext = it.cell.Extent();
+        float inv_area = 1.0f / area;
+        for (uint64_t bits = it.set; bits; bits &= bits - 1) {
+          int j = LowestBit(bits);
+          for (int e = 0; e < 6; ++e) {
+            int axis = e >> 1;
+            int c = 6 * j + e;
+            float s = cand_pos[c];
+            if (!(s > it.cell.lo[axis] && s < it.cell.hi[axis])) continue;
+            int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
+            float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+            float area_below = 2 * (face + perimeter * (s - it.cell.lo[axis]));
+            float area_above = 2 * (face + perimeter * (it.cell.hi[axis] - s));
+            int nb = Popcount(cand_below[c] & it.set), na = Popcount(cand_above[c] & it.set);
+            float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
+            if (cost < best) {
+              best = cost;
+              best_c = c;
+              best_below = nb;
+              best_above = na;
+            }
+          }
+        }
+      }
+      // Keep within the root's slot: nodes emitted + pending + two children, references likewise
+      if (best_c >= 0 && (used_nodes + uint32_t(sp) + 2 > max_nodes ||
+                          pending_refs - uint32_t(count) + uint32_t(best_below + best_above) > max_refs))
+        best_c = -1;
+      if (best_c < 0) {
+        out_nodes[me] = KdNode::Leaf(uint32_t(count), used_refs);
+        for (uint64_t bits = it.set; bits; bits &= bits - 1) out_refs[used_refs++] = sref_tri[first + LowestBit(bits)];
+        continue;
+      }
+      int axis = (best_c % 6) >> 1;
+      float s = cand_pos[best_c];
+      out_nodes[me] = KdNode::Interior(axis, s, 0);
+      pending_refs += uint32_t(best_below + best_above) - uint32_t(count);
+      stack[sp++] = {it.set & cand_above[best_c], ChildCell(it.cell, axis, s, 1), it.depth + 1, me};
+      stack[sp++] = {it.set & cand_below[best_c], ChildCell(it.cell, axis, s, 0), it.depth + 1, kNoParent};
+    }
+    nodes_used[r] = used_nodes;
+    refs_used[r] = used_refs;
+  });
+}
+
+// Output: subtree sizes bottom-up, preorder addresses top-down, then the compact nodes.
+template <class B>
+void OutputStage(ZhouBuffers<B>& z, KdTree<B>* tree) {
+  uint32_t build_nodes = uint32_t(z.bn_kind.size());
+  z.bn_size.resize(build_nodes);
+  z.bn_refs.resize(build_nodes);
+  z.bn_addr.resize(build_nodes);
+  z.bn_ref_offset.resize(build_nodes);
+  const uint32_t* kind = Data(z.bn_kind);
+  const uint32_t* child = Data(z.bn_child);
+  const float* split = Data(z.bn_split);
+  uint32_t* size = Data(z.bn_size);
+  uint32_t* nrefs = Data(z.bn_refs);
+  uint32_t* addr = Data(z.bn_addr);
+  uint32_t* ref_offset = Data(z.bn_ref_offset);
+  const uint32_t* nodes_used = Data(z.sr_nodes_used);
+  const uint32_t* refs_used = Data(z.sr_refs_used);
+  const std::vector<uint32_t>& level = z.level_begin;
+  int levels = int(level.size()) - 1;
+  for (int l = levels - 1; l >= 0; --l) {
+    uint32_t begin = level[l];
+    ParallelFor<B>("kdtree.output.sizes", level[l + 1] - begin, [=] SHEER_CPU_GPU(int64_t k) {
+      uint32_t i = begin + uint32_t(k);
+      if (kind[i] == kSmallRootKind) {
+        size[i] = nodes_used[child[i]];
+        nrefs[i] = refs_used[child[i]];
+      } else {
+        size[i] = 1 + size[child[i]] + size[child[i] + 1];
+        nrefs[i] = nrefs[child[i]] + nrefs[child[i] + 1];
+      }
+    });
+  }
+  ParallelFor<B>("kdtree.output.root", 1, [=] SHEER_CPU_GPU(int64_t) {
+    addr[0] = 0;
+    ref_offset[0] = 0;
+  });
+  for (int l = 0; l < levels; ++l) {
+    uint32_t begin = level[l];
+    ParallelFor<B>("kdtree.output.addresses", level[l + 1] - begin, [=] SHEER_CPU_GPU(int64_t k) {
+      uint32_t i = begin + uint32_t(k);
+      if (kind[i] == kSmallRootKind) return;
+      uint32_t c = child[i];
+      addr[c] = addr[i] + 1;
+      addr[c + 1] = addr[i] + 1 + size[c];
+      ref_offset[c] = ref_offset[i];
+      ref_offset[c + 1] = ref_offset[i] + nrefs[c];
+    });
+  }
+  uint32_t total_nodes = B::Read(size), total_refs = B::Read(nrefs);
+  tree->nodes.resize(total_nodes);
+  tree->indices.resize(total_refs);
+  KdNode* out = Data(tree->nodes);
+  uint32_t* indices = Data(tree->indices);
+  ParallelFor<B>("kdtree.output.large", build_nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    if (kind[i] != kSmallRootKind) out[addr[i]] = KdNode::Interior(int(kind[i]), split[i], addr[child[i] + 1]);
+  });
+  const uint32_t* sr_node = Data(z.sr_node);
+  const uint32_t* node_budget = Data(z.sr_node_budget);
+  const uint32_t* ref_budget = Data(z.sr_ref_budget);
+  const KdNode* sub_nodes = Data(z.sub_nodes);
+  const uint32_t* sub_refs = Data(z.sub_refs);
+  ParallelFor<B>("kdtree.output.small", z.sr_cell.size(), [=] SHEER_CPU_GPU(int64_t r) {
+    uint32_t id = sr_node[r];
+    uint32_t base = addr[id], refs_base = ref_offset[id];
+    const KdNode* src = sub_nodes + node_budget[r];
+    for (uint32_t k = 0; k < nodes_used[r]; ++k) {
+      KdNode n = src[k];
+      out[base + k] = n.IsLeaf() ? KdNode::Leaf(n.TriangleCount(), n.TriangleOffset() + refs_base)
+                                 : KdNode::Interior(n.Axis(), n.Split(), n.RightChild() + base);
+    }
+    const uint32_t* refs = sub_refs + ref_budget[r];
+    for (uint32_t k = 0; k < refs_used[r]; ++k) indices[refs_base + k] = refs[k];
+  });
+}
+
+}  // namespace zhou
+
+template <class B>
+ZhouBuilder<B>::ZhouBuilder() : buffers_(new ZhouBuffers<B>) {}
+
+template <class B>
+ZhouBuilder<B>::~ZhouBuilder() = default;
+
+template <class B>
+void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
+  using namespace zhou;
+  ZhouBuffers<B>& z = *buffers_;
+  KdBuildStats stats;
+  stats.triangles = tris.count;
+  auto t_start = Clock::now();
+
+  // Init
+  Aabb root = InitStage<B>(tris, z);
+  tree->bounds = root;
+  z.sr_cell.resize(0);
+  for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node, &z.sref_tri}) v->resize(0);
+  z.sref_box.resize(0);
+  z.bn_kind.resize(1);
+  z.bn_child.resize(1);
+  z.bn_split.resize(1);
+  z.level_begin.assign({0, 1});
+  uint32_t nodes = 0, refs = tris.count;
+  if (tris.count > kLargeNodeSize) {
+    nodes = 1;
+    z.act_id[0].resize(1);
+    z.act_first[0].resize(2);
+    z.act_depth[0].resize(1);
+    z.act_bad[0].resize(1);
+    z.act_cell[0].resize(1);
+    uint32_t *id = Data(z.act_id[0]), *first = Data(z.act_first[0]), *depth = Data(z.act_depth[0]),
+             *bad = Data(z.act_bad[0]);
+    Aabb* cell = Data(z.act_cell[0]);
+    ParallelFor<B>("kdtree.init.root", 1, [=] SHEER_CPU_GPU(int64_t) {
+      id[0] = 0;
+      first[0] = 0;
+      first[1] = refs;
+      depth[0] = 0;
+      bad[0] = 0;
+      cell[0] = root;
+    });
+  } else {
+    // Few triangles: the root is a small root
+    for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(1);
+    z.sr_cell.resize(1);
+    z.sref_tri.resize(refs);
+    z.sref_box.resize(refs);
+    thrust::copy(B::Policy(), Data(z.ref_tri[0]), Data(z.ref_tri[0]) + refs, Data(z.sref_tri));
+    thrust::copy(B::Policy(), Data(z.ref_box[0]), Data(z.ref_box[0]) + refs, Data(z.sref_box));
+    uint32_t *kind = Data(z.bn_kind), *child = Data(z.bn_child), *first = Data(z.sr_first), *count = Data(z.sr_count),
+             *depth = Data(z.sr_depth), *node = Data(z.sr_node);
+    Aabb* cell = Data(z.sr_cell);
+    ParallelFor<B>("kdtree.init.root", 1, [=] SHEER_CPU_GPU(int64_t) {
+      kind[0] = kSmallRootKind;
+      child[0] = 0;
+      first[0] = 0;
+      count[0] = refs;
+      depth[0] = 0;
+      node[0] = 0;
+      cell[0] = root;
+    });
+  }
+  auto t_init = Clock::now();
+
+  // Large-node stage, breadth first
+  int cur = 0;
+  uint32_t child_base = 1;
+  uint64_t max_refs = uint64_t(kMaxReferencesPerTriangle) * tris.count + 1024;
+  while (nodes > 0) {
+    if (refs + z.sref_tri.size() > max_refs) {
+      HandOffLevel<B>(z, cur, nodes, refs);
+      break;
+    }
+    uint32_t next_refs = 0;
+    uint32_t next = LargeNodeLevel<B>(tris, z, cur, nodes, refs, child_base, &next_refs);
+    child_base += 2 * nodes;
+    z.level_begin.push_back(child_base);
+    nodes = next;
+    refs = next_refs;
+    cur ^= 1;
+    stats.large_levels++;
+  }
+  auto t_large = Clock::now();
+
+  SmallNodeStage<B>(z);
+  auto t_small = Clock::now();
+
+  OutputStage<B>(z, tree);
+  auto t_output = Clock::now();
+
+  // Statistics
+  z.host_nodes = tree->nodes;
+  KdTreeShape shape =
+      AnalyzeKdTree(z.host_nodes.data(), uint32_t(z.host_nodes.size()), uint32_t(tree->indices.size()), root);
+  stats.init_ms = Milliseconds(t_start, t_init);
+  stats.large_ms = Milliseconds(t_init, t_large);
+  stats.small_ms = Milliseconds(t_large, t_small);
+  stats.output_ms = Milliseconds(t_small, t_output);
+  stats.total_ms = Milliseconds(t_start, t_output);
+  stats.nodes = uint32_t(z.host_nodes.size());
+  stats.leaves = shape.leaves;
+  stats.depth = shape.depth;
+  stats.references = shape.references;
+  stats.refs_per_triangle = tris.count ? double(shape.references) / tris.count : 0;
+  stats.sah_cost = shape.sah_cost;
+  stats.small_roots = uint32_t(z.sr_cell.size());
+  tree->stats = stats;
+}
+
+}  // namespace sheer
