@@ -417,7 +417,7 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
-void SmallNodeStage(ZhouBuffers<B>& z) {
+void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
   uint32_t roots = uint32_t(z.sr_cell.size());
   z.sr_node_budget.resize(roots + 1);
   z.sr_ref_budget.resize(roots + 1);
@@ -535,9 +535,20 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
       int axis = (best_c % 6) >> 1;
       float s = cand_pos[best_c];
       out_nodes[me] = KdNode::Interior(axis, s, 0);
-      pending_refs += uint32_t(best_below + best_above) - uint32_t(count);
-      stack[sp++] = {it.set & cand_above[best_c], ChildCell(it.cell, axis, s, 1), it.depth + 1, me};
-      stack[sp++] = {it.set & cand_below[best_c], ChildCell(it.cell, axis, s, 0), it.depth + 1, kNoParent};
+      Aabb cell_below = ChildCell(it.cell, axis, s, 0), cell_above = ChildCell(it.cell, axis, s, 1);
+      uint64_t set_below = it.set & cand_below[best_c], set_above = it.set & cand_above[best_c];
+      // A straddling triangle that does not reach into a child (only its box does) leaves that child
+      for (uint64_t bits = set_below & set_above; bits; bits &= bits - 1) {
+        int j = LowestBit(bits);
+        uint32_t t = sref_tri[first + j];
+        if (ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], cell_below)).Empty())
+          set_below &= ~(uint64_t(1) << j);
+        else if (ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], cell_above)).Empty())
+          set_above &= ~(uint64_t(1) << j);
+      }
+      pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
+      stack[sp++] = {set_above, cell_above, it.depth + 1, me};
+      stack[sp++] = {set_below, cell_below, it.depth + 1, kNoParent};
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;
@@ -707,7 +718,7 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   }
   auto t_large = Clock::now();
 
-  SmallNodeStage<B>(z);
+  SmallNodeStage<B>(tris, z);
   auto t_small = Clock::now();
 
   OutputStage<B>(z, tree);
