@@ -141,23 +141,36 @@ std::vector<float> ReadNumbers(const Tokens& t, size_t first, const FileLoc& loc
   return values;
 }
 
-// Checks one index of a face corner against the elements defined so far (negative: relative).
-void CheckIndex(const char* b, const char* e, int64_t count, const char* what, const char* elements, const FileLoc& loc,
-                const std::string& corner) {
+// The same check without keeping the numbers, for the OBJ's many vertex lines.
+void CheckNumbers(const Tokens& t, const std::string& path, int line, const char* what) {
+  for (size_t i = 1; i < t.size(); ++i) {
+    float v = 0;
+    bool finite = true;
+    if (!ParseNumber(t.items[i].first, t.items[i].second, &v, &finite) || !finite)
+      ReadNumbers(t, 1, FileLoc{path, line}, what);
+  }
+}
+
+// Checks one index of a face corner against the elements defined so far (negative: relative);
+// returns it as a 1-based absolute index.
+int64_t CheckIndex(const char* b, const char* e, int64_t count, const char* what, const char* elements,
+                   const std::string& path, int line, const std::pair<const char*, const char*>& token) {
+  auto loc = [&] { return FileLoc{path, line}; };
   const char* p = b;
   bool negative = p < e && *p == '-';
   if (negative || (p < e && *p == '+')) ++p;
-  if (p == e) throw Error(loc, "bad face vertex '" + corner + "'");
+  if (p == e) throw Error(loc(), "bad face vertex '" + std::string(token.first, token.second) + "'");
   int64_t value = 0;
   for (; p < e; ++p) {
-    if (!std::isdigit(static_cast<unsigned char>(*p))) throw Error(loc, "bad face vertex '" + corner + "'");
+    if (!std::isdigit(static_cast<unsigned char>(*p)))
+      throw Error(loc(), "bad face vertex '" + std::string(token.first, token.second) + "'");
     value = std::min<int64_t>(value * 10 + (*p - '0'), int64_t(1) << 40);
   }
-  std::string shown(b, e);
-  if (value == 0) throw Error(loc, std::string(what) + " 0 is invalid (OBJ indices start at 1)");
+  if (value == 0) throw Error(loc(), std::string(what) + " 0 is invalid (OBJ indices start at 1)");
   if (value > count)
-    throw Error(loc,
-                std::string(what) + " " + shown + " out of range (" + std::to_string(count) + " " + elements + ")");
+    throw Error(loc(), std::string(what) + " " + std::string(b, e) + " out of range (" + std::to_string(count) + " " +
+                           elements + ")");
+  return negative ? count + 1 - value : value;
 }
 
 // What the scan of an OBJ file found.
@@ -165,7 +178,8 @@ struct ObjScan {
   std::string text;  // the OBJ as tinyobjloader reads it: comments and ignored statements blanked
   std::vector<std::pair<std::string, int>> usemtl;  // material names used, each with its first line
   std::map<std::string, int> mtllib_line;
-  int ignored = 0;  // statements Sheer does not use (curves, lines, points, ...)
+  size_t degenerate = 0;  // triangles with a repeated vertex, blanked here rather than read
+  int ignored = 0;        // statements Sheer does not use (curves, lines, points, ...)
   std::string first_ignored;
   int first_ignored_line = 0;
 };
@@ -181,50 +195,55 @@ ObjScan ScanObj(const std::string& text, const std::string& path) {
   while (NextLine(text, &line)) {
     const char* b = text.data() + line.begin;
     const char* e = text.data() + line.end;
-    FileLoc loc{path, line.number};
+    auto loc = [&] { return FileLoc{path, line.number}; };
     Tokenize(b, e, &t);
     // Blank a trailing comment: tinyobjloader reads it as data on face lines
     if (const char* hash = static_cast<const char*>(std::memchr(b, '#', e - b)))
       std::memset(&scan.text[hash - text.data()], ' ', e - hash);
     if (t.size() == 0) continue;
-    std::string key = t[0];
+    const std::string key = t[0];
     if (key == "v") {
-      if (t.size() < 4) throw Error(loc, "vertex needs 3 coordinates, got " + std::to_string(t.size() - 1));
+      if (t.size() < 4) throw Error(loc(), "vertex needs 3 coordinates, got " + std::to_string(t.size() - 1));
       if (t.size() != 4 && t.size() != 5 && t.size() != 7 && t.size() != 8)
-        throw Error(loc, "vertex takes x y z [w] or x y z r g b, got " + std::to_string(t.size() - 1) + " numbers");
-      ReadNumbers(t, 1, loc, "vertex");
+        throw Error(loc(), "vertex takes x y z [w] or x y z r g b, got " + std::to_string(t.size() - 1) + " numbers");
+      CheckNumbers(t, path, line.number, "vertex");
       ++v;
     } else if (key == "vt") {
       if (t.size() < 2 || t.size() > 4)
-        throw Error(loc, "texture coordinate takes 1 to 3 numbers, got " + std::to_string(t.size() - 1));
-      ReadNumbers(t, 1, loc, "texture coordinate");
+        throw Error(loc(), "texture coordinate takes 1 to 3 numbers, got " + std::to_string(t.size() - 1));
+      CheckNumbers(t, path, line.number, "texture coordinate");
       ++vt;
     } else if (key == "vn") {
-      if (t.size() != 4) throw Error(loc, "normal needs 3 numbers, got " + std::to_string(t.size() - 1));
-      ReadNumbers(t, 1, loc, "normal");
+      if (t.size() != 4) throw Error(loc(), "normal needs 3 numbers, got " + std::to_string(t.size() - 1));
+      CheckNumbers(t, path, line.number, "normal");
       ++vn;
     } else if (key == "f") {
       int corners = int(t.size()) - 1;
-      if (corners < 3) throw Error(loc, "face needs at least 3 vertices, got " + std::to_string(corners));
+      if (corners < 3) throw Error(loc(), "face needs at least 3 vertices, got " + std::to_string(corners));
       if (corners > kMaxFaceVertices)
-        throw Error(loc, "face has " + std::to_string(corners) + " vertices; at most " +
-                             std::to_string(kMaxFaceVertices) + " are supported");
+        throw Error(loc(), "face has " + std::to_string(corners) + " vertices; at most " +
+                               std::to_string(kMaxFaceVertices) + " are supported");
+      int64_t first[3] = {0, 0, 0};
       for (size_t i = 1; i < t.size(); ++i) {
-        std::string corner = t[i];
         const char* cb = t.items[i].first;
         const char* ce = t.items[i].second;
+        if (std::count(cb, ce, '/') > 2) throw Error(loc(), "bad face vertex '" + t[i] + "'");
         const char* s1 = std::find(cb, ce, '/');
-        CheckIndex(cb, s1, v, "face index", "vertices", loc, corner);
+        int64_t index = CheckIndex(cb, s1, v, "face index", "vertices", path, line.number, t.items[i]);
+        if (i <= 3) first[i - 1] = index;
         if (s1 == ce) continue;
         const char* s2 = std::find(s1 + 1, ce, '/');
         if (s2 == ce || s2 > s1 + 1)
-          CheckIndex(s1 + 1, s2, vt, "texture coordinate index", "texture coordinates", loc, corner);
+          CheckIndex(s1 + 1, s2, vt, "texture coordinate index", "texture coordinates", path, line.number, t.items[i]);
         if (s2 == ce) continue;
-        if (std::find(s2 + 1, ce, '/') != ce) throw Error(loc, "bad face vertex '" + corner + "'");
-        CheckIndex(s2 + 1, ce, vn, "normal index", "normals", loc, corner);
+        CheckIndex(s2 + 1, ce, vn, "normal index", "normals", path, line.number, t.items[i]);
+      }
+      if (corners == 3 && (first[0] == first[1] || first[1] == first[2] || first[2] == first[0])) {
+        ++scan.degenerate;
+        std::memset(&scan.text[line.begin], ' ', line.end - line.begin);
       }
     } else if (key == "usemtl") {
-      if (t.size() < 2) throw Error(loc, "usemtl needs a material name");
+      if (t.size() < 2) throw Error(loc(), "usemtl needs a material name");
       if (used.insert(t[1]).second) scan.usemtl.push_back({t[1], line.number});
     } else if (key == "mtllib") {
       for (size_t i = 1; i < t.size(); ++i) scan.mtllib_line.emplace(t[i], line.number);
@@ -500,7 +519,7 @@ void LoadObj(const std::string& obj_path, Scene* scene) {
   // Faces: drop repeated corners, triangulate, keep vn normals where given
   Triangles& out = scene->triangles;
   size_t first_triangle = out.size();
-  size_t degenerate = 0;
+  size_t degenerate = scan.degenerate;
   uint32_t default_material = kNoMaterial;
   std::map<std::pair<size_t, uint32_t>, Emitter> emitters;
   std::vector<tinyobj::index_t> corners;

@@ -36,9 +36,10 @@ int TriangulatePolygon(const Vec3* p, int n, std::vector<uint32_t>* tris) {
   Aabb box;
   for (int i = 0; i < n; ++i) box.Grow(p[i]);
   double size = MaxComponent(box.Extent());
-  // Ears thinner than this (relative to the polygon's size) count as zero area
-  double eps = 1e-9 * size * size;
-  if (!(size > 0) || !std::isfinite(size)) return 0;
+  double magnitude = std::fmax(MaxComponent(Abs(box.lo)), MaxComponent(Abs(box.hi)));
+  if (!(size > 0) || !std::isfinite(size) || !std::isfinite(magnitude)) return 0;
+  // Twice the area below which an ear is float rounding of its corners, not a triangle
+  double eps = std::fmax(1e-9 * size * size, 8 * 1.1920929e-7 * magnitude * size);
 
   if (n == 3) {
     if (!(Length(Cross(p[1] - p[0], p[2] - p[0])) > eps)) return 0;
