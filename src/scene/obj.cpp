@@ -305,7 +305,7 @@ MtlFile ScanMtl(const std::string& text, const std::string& path) {
     current->line[key] = line.number;
     if (numeric.count(key)) {
       if (t.size() < 2) throw Error(loc, key + " needs a value");
-      if (key == "Ka" || key == "Tf") continue;  // unused; may name spectral files
+      if (key == "Ka" || key == "Tf") continue;  // may name spectral or XYZ data
       std::vector<float> values = ReadNumbers(t, 1, loc, key);
       size_t expected = (key == "Kd" || key == "Ks" || key == "Ke") ? 3 : 1;
       if (values.size() != expected && !(expected == 3 && values.size() == 1))

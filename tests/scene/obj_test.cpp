@@ -83,6 +83,10 @@ TEST(Obj, CrlfAndLfLoadTheSameAndLinesStayRight) {
   Scene b = LoadObjText(dir, "crlf.obj", crlf);
   ASSERT_EQ(a.triangles.size(), b.triangles.size());
   for (size_t i = 0; i < a.triangles.size(); ++i) EXPECT_EQ(a.triangles.p1[i], b.triangles.p1[i]);
+  std::string cr;
+  for (char c : lf) cr += c == '\n' ? '\r' : c;
+  Scene c = LoadObjText(dir, "cr.obj", cr);
+  EXPECT_EQ(c.triangles.size(), a.triangles.size()) << "old Mac line endings";
   std::string bad = "v 0 0 0\r\nv 1 0 0\r\n\r\nv 0 1 0\r\nf 1 2 7\r\n";
   EXPECT_TRUE(Contains(ObjError("crlf-bad.obj", bad), "crlf-bad.obj:5: face index 7 out of range (3 vertices)"));
 }
