@@ -32,9 +32,15 @@ std::string WriteFile(const std::string& path, const std::string& text) {
   return path;
 }
 
+std::string SheerBinary() { return SHEER_BINARY; }
+
 CommandResult RunSheer(const std::string& arguments) {
+  return RunCommand(std::string("'") + SHEER_BINARY + "' " + arguments);
+}
+
+CommandResult RunCommand(const std::string& command_line) {
   CommandResult result;
-  std::string command = std::string("'") + SHEER_BINARY + "' " + arguments + " 2>&1";
+  std::string command = command_line + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return result;
   std::array<char, 4096> buffer;

@@ -20,6 +20,10 @@ struct CommandResult {
 };
 // Runs build/sheer with the given arguments (a shell string) and captures its output.
 CommandResult RunSheer(const std::string& arguments);
+// Runs a shell command line and captures its output.
+CommandResult RunCommand(const std::string& command_line);
+// The path of build/sheer.
+std::string SheerBinary();
 
 }  // namespace sheer::test
 

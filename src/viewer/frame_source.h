@@ -39,7 +39,9 @@ class FrameSource {
   virtual void CopyNodeBoxes(std::vector<KdNodeBox>* out) const = 0;
 };
 
-// The frame loop of the scene on the backend (CUDA falls back to the CPU where absent).
+// The frame loop of the scene on the backend (choose it with ChooseBackend, which falls back).
 std::unique_ptr<FrameSource> MakeFrameSource(BackendKind backend, const Scene& scene);
+// The CUDA factory (frame_source.cu); only present where the CUDA backend is built.
+std::unique_ptr<FrameSource> MakeCudaFrameSource(const Scene& scene);
 
 }  // namespace sheer

@@ -94,7 +94,7 @@ GlCanvas::GlCanvas() {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  for (Mesh* mesh : {&triangles_, &lines_, &markers_}) {
+  for (Mesh* mesh : {&triangles_, &lines_, &highlight_, &markers_}) {
     glGenVertexArrays(1, &mesh->vao);
     glGenBuffers(1, &mesh->vbo);
     glBindVertexArray(mesh->vao);
@@ -109,7 +109,7 @@ GlCanvas::GlCanvas() {
 }
 
 GlCanvas::~GlCanvas() {
-  for (Mesh* mesh : {&triangles_, &lines_, &markers_}) {
+  for (Mesh* mesh : {&triangles_, &lines_, &highlight_, &markers_}) {
     glDeleteBuffers(1, &mesh->vbo);
     glDeleteVertexArrays(1, &mesh->vao);
   }
@@ -147,6 +147,7 @@ void GlCanvas::Upload(Mesh* mesh, const std::vector<ColorVertex>& vertices) {
 void GlCanvas::UploadKdView(const KdViewGeometry& geometry) {
   Upload(&triangles_, geometry.triangles);
   Upload(&lines_, geometry.lines);
+  Upload(&highlight_, geometry.highlight);
   Upload(&markers_, geometry.markers);
 }
 
@@ -182,13 +183,15 @@ void GlCanvas::DrawKdView(const Viewport& viewport, const Camera& camera, float 
   glDrawArrays(GL_TRIANGLES, 0, triangles_.count);
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
 
-  // Node boxes, visited nodes, picked ray, axes
+  // Node boxes and axes
   glUniform4f(override_location_, 0, 0, 0, 0);
   glBindVertexArray(lines_.vao);
   glDrawArrays(GL_LINES, 0, lines_.count);
 
-  // Light markers over everything
+  // The picked ray's nodes and the light markers over everything
   glDisable(GL_DEPTH_TEST);
+  glBindVertexArray(highlight_.vao);
+  glDrawArrays(GL_LINES, 0, highlight_.count);
   glBindVertexArray(markers_.vao);
   glDrawArrays(GL_TRIANGLES, 0, markers_.count);
   glBindVertexArray(0);

@@ -44,7 +44,7 @@ class GlCanvas {
   GLuint image_program_ = 0, color_program_ = 0;
   GLuint image_vao_ = 0, texture_ = 0;
   GLint mvp_location_ = -1, override_location_ = -1;
-  Mesh triangles_, lines_, markers_;
+  Mesh triangles_, lines_, highlight_, markers_;
 };
 
 }  // namespace sheer

@@ -46,6 +46,7 @@ void BuildKdViewGeometry(const Triangles& triangles, const std::vector<Material>
                          const std::vector<PointLight>& lights, const Aabb& bounds, KdViewGeometry* geometry) {
   geometry->triangles.clear();
   geometry->lines.clear();
+  geometry->highlight.clear();
   geometry->markers.clear();
 
   // Triangles in their material's diffuse colour
@@ -65,10 +66,10 @@ void BuildKdViewGeometry(const Triangles& triangles, const std::vector<Material>
     if (filter.Shows(b)) AppendBoxEdges(b.box, kNodeBoxColor, &geometry->lines);
   if (pick.valid) {
     for (uint32_t i : NodesVisited(boxes, pick.ray, pick.t_hit))
-      if (filter.Shows(boxes[i])) AppendBoxEdges(boxes[i].box, kVisitedColor, &geometry->lines);
+      if (filter.Shows(boxes[i])) AppendBoxEdges(boxes[i].box, kVisitedColor, &geometry->highlight);
     float extent = bounds.Empty() ? 1.0f : Length(bounds.Extent());
     float t_end = std::min(pick.t_hit, Length(bounds.Center() - pick.ray.o) + extent);
-    AppendLine(pick.ray.o, pick.ray.o + pick.ray.d * t_end, kPickRayColor, &geometry->lines);
+    AppendLine(pick.ray.o, pick.ray.o + pick.ray.d * t_end, kPickRayColor, &geometry->highlight);
   }
 
   // Axes from the origin, as long as the scene is large

@@ -1,5 +1,5 @@
 // The kd-tree view as host geometry: the scene's triangles in their material's diffuse colour,
-// every shown node box as green lines, the nodes a picked ray visits in orange, the picked ray,
+// every shown node box as green lines, the nodes a picked ray visits in orange over them, the ray,
 // the coordinate axes in grey and each point light as a yellow marker (DESIGN.md section 8).
 #pragma once
 
@@ -35,7 +35,8 @@ struct PickedRay {
 
 struct KdViewGeometry {
   std::vector<ColorVertex> triangles;  // three per scene triangle; filled, then outlined in black
-  std::vector<ColorVertex> lines;      // pairs: node boxes, visited nodes, picked ray, axes
+  std::vector<ColorVertex> lines;      // pairs: node boxes and axes
+  std::vector<ColorVertex> highlight;  // pairs drawn over the scene: the nodes a picked ray visits, the ray
   std::vector<ColorVertex> markers;    // triangles drawn over everything: the light markers
 };
 

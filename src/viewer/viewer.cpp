@@ -233,22 +233,22 @@ void OnCursor(GLFWwindow* window, double x, double y) {
   s->drag_y = y;
 }
 
-// The picked pixel's ray through the traced image and the distance to what it hits.
-void Pick(ViewerState* s) {
-  s->pick_requested = false;
-  const Viewport* v = nullptr;
-  for (const Viewport* candidate : {&s->traced_viewport, &s->kdtree_viewport})
-    if (candidate->width > 0 && candidate->Contains(s->pick_x, s->pick_y)) v = candidate;
-  if (!v) {
-    s->pick = PickedRay();
-    return;
-  }
-  float x = float((s->pick_x - v->x) / v->width * s->render.width) - 0.5f;
-  float y = float((v->y + v->height - s->pick_y) / v->height * s->render.height) - 0.5f;
+// The ray through pixel (x, y) of the traced image and the distance to what it hits.
+void PickPixel(ViewerState* s, float x, float y) {
   s->pick.ray = CameraRay(s->camera, s->render.width, s->render.height, x, y);
   s->source->CopyTriangles(&s->triangles);
   s->pick.t_hit = ClosestHitDistance(s->triangles, s->pick.ray);
   s->pick.valid = true;
+}
+
+// A click on the traced image or the kd-tree view picks the pixel under it; elsewhere clears.
+void PickClicked(ViewerState* s) {
+  s->pick_requested = false;
+  s->pick = PickedRay();
+  for (const Viewport* v : {&s->traced_viewport, &s->kdtree_viewport})
+    if (v->width > 0 && v->Contains(s->pick_x, s->pick_y))
+      PickPixel(s, float((s->pick_x - v->x) / v->width * s->render.width) - 0.5f,
+                float((v->y + v->height - s->pick_y) / v->height * s->render.height) - 0.5f);
 }
 
 void SaveScreenshot(const std::string& path, const GlCanvas& canvas, int width, int height) {
@@ -442,6 +442,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
 
   GlCanvas canvas;
   s->source = MakeFrameSource(ChooseBackend(options.backend.c_str()), scene);
+  if (options.pick) PickPixel(s, options.pick_x, options.pick_y);
   for (int key : injected) HandleKey(s, key, 0);
 
   const float dt = 1.0f / std::max(1.0f, scene.animation.fps);
@@ -453,7 +454,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
     int width, height;
     glfwGetFramebufferSize(glfw.window, &width, &height);
     LayOut(s, width, height);
-    if (s->pick_requested) Pick(s);
+    if (s->pick_requested) PickClicked(s);
 
     // Traced frame
     if (s->traced_viewport.width > 0) {

@@ -16,11 +16,13 @@ struct ViewerOptions {
   int window_width = 1280;
   int window_height = 720;
   ViewerLayout layout = ViewerLayout::kSide;
-  bool panel = true;              // the ImGui panel
-  std::string screenshot;         // where to save the window after `after` frames, then exit
-  int after = 1;                  // frames before the screenshot
-  int frames = 0;                 // exit after this many frames (0: run until closed)
-  std::vector<std::string> keys;  // key names pressed before the first frame (ParseKeyNames)
+  bool panel = true;       // the ImGui panel
+  std::string screenshot;  // where to save the window after `after` frames, then exit
+  int after = 1;           // frames before the screenshot
+  int frames = 0;          // exit after this many frames (0: run until closed)
+  bool pick = false;       // pick the traced image's pixel (pick_x, pick_y) at the start
+  float pick_x = 0, pick_y = 0;
+  std::vector<std::string> keys;  // key names pressed before the first frame, after the pick (ParseKeyNames)
 };
 
 // The key bindings, one line each, for --help and the panel.

@@ -120,8 +120,9 @@ TEST(KdTreeView, GeometryHasEveryTriangleTwelveEdgesPerShownBoxAndAMarkerPerLigh
   pick.ray = {Vec3(-1, 0.25f, 0.5f), Vec3(1, 0, 0)};
   BuildKdViewGeometry(t, materials, boxes, {true, -1}, pick, lights, kBounds, &g);
   int orange = 0;
-  for (const ColorVertex& v : g.lines) orange += v.color.r == kVisitedColor.r && v.color.g == kVisitedColor.g;
-  EXPECT_EQ(orange, 2 * 24);  // the two leaves the ray crosses
+  for (const ColorVertex& v : g.highlight) orange += v.color.r == kVisitedColor.r && v.color.g == kVisitedColor.g;
+  EXPECT_EQ(orange, 2 * 24);                     // the two leaves the ray crosses
+  EXPECT_EQ(g.highlight.size(), 2u * 24u + 2u);  // and the ray
 }
 
 }  // namespace
