@@ -150,6 +150,10 @@ Json ParseJson(const std::string& path) {
     size_t colon = what.find(": ", what.find("parse error"));
     std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
     throw Error(path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": JSON " + detail);
+  } catch (const Json::exception& e) {
+    // Numbers beyond a double's range and the like
+    std::string what = e.what();
+    throw Error(FileLoc{path}, "JSON " + what.substr(what.find(']') + 2));
   }
 }
 

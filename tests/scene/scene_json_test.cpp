@@ -138,6 +138,7 @@ TEST(SceneJsonErrors, SyntaxErrorGivesLineAndColumn) {
   EXPECT_TRUE(Contains(SceneError(""), "scene.json:1:"));
   EXPECT_TRUE(Contains(SceneError("{\"obj\": \"room.obj\"\n\n"), "scene.json:"));
   EXPECT_TRUE(Contains(SceneError(std::string("\x89PNG\r\n\x1a\n\0\0", 10)), "scene.json:1:"));
+  EXPECT_TRUE(Contains(SceneError(R"({"obj": "room.obj", "render": {"width": 1e400}})"), "scene.json"));
 }
 
 TEST(SceneJsonErrors, UnknownKeys) {
