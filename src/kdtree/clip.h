@@ -6,15 +6,15 @@
 
 namespace sheer {
 
-// Box of the polygon triangle(a, b, c) ∩ box, or an empty box where they do not meet. A clipped
+// Box of the polygon triangle(v0, v1, v2) ∩ box, or an empty box where they do not meet. A clipped
 // triangle has at most 9 vertices; the result is widened by a few ulps off the clip planes (then
 // kept inside box) so rounding never drops a sliver of the triangle.
-SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 a, Vec3 b, Vec3 c, const Aabb& box) {
+SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
   constexpr int kMaxVertices = 16;
   Vec3 poly[kMaxVertices], next[kMaxVertices];
-  poly[0] = a;
-  poly[1] = b;
-  poly[2] = c;
+  poly[0] = v0;
+  poly[1] = v1;
+  poly[2] = v2;
   int n = 3;
   for (int plane = 0; plane < 6 && n > 0; ++plane) {
     int axis = plane >> 1;
@@ -38,11 +38,28 @@ SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 a, Vec3 b, Vec3 c, const Aabb& 
   }
   Aabb r;
   if (n == 0) return r;
-  for (int i = 0; i < n; ++i) r.Grow(poly[i]);
-  float e = 4e-7f * fmaxf(MaxComponent(Abs(r.lo)), MaxComponent(Abs(r.hi)));
-  r.lo -= Vec3(e);
-  r.hi += Vec3(e);
-  return Intersection(r, box);
+  // Box of the polygon (plain comparisons: no NaN can reach here, and they inline)
+  float scale = 0;
+  for (int a = 0; a < 3; ++a) {
+    float lo = poly[0][a], hi = lo;
+    for (int i = 1; i < n; ++i) {
+      float x = poly[i][a];
+      lo = x < lo ? x : lo;
+      hi = x > hi ? x : hi;
+    }
+    r.lo[a] = lo;
+    r.hi[a] = hi;
+    float m = lo < 0 ? -lo : lo;
+    m = hi > m ? hi : (-hi > m ? -hi : m);
+    scale = m > scale ? m : scale;
+  }
+  float e = 4e-7f * scale;
+  for (int a = 0; a < 3; ++a) {
+    float lo = r.lo[a] - e, hi = r.hi[a] + e;
+    r.lo[a] = lo > box.lo[a] ? lo : box.lo[a];
+    r.hi[a] = hi < box.hi[a] ? hi : box.hi[a];
+  }
+  return r;
 }
 
 }  // namespace sheer

@@ -6,4 +6,16 @@ namespace sheer {
 
 template class ZhouBuilder<CudaBackend>;
 
+void BuildZhouOnCuda(const Triangles& tris, int repeat, KdTree<CpuBackend>* tree, std::vector<double>* build_ms) {
+  TriangleBuffers<CudaBackend> buffers;
+  buffers.Upload(tris);
+  ZhouBuilder<CudaBackend> builder;
+  KdTree<CudaBackend> device_tree;
+  for (int i = 0; i < repeat; ++i) {
+    builder.Build(buffers.View(), &device_tree);
+    build_ms->push_back(device_tree.stats.total_ms);
+  }
+  CopyToHost(device_tree, tree);
+}
+
 }  // namespace sheer

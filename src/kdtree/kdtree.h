@@ -11,6 +11,7 @@
 #include "base/math.h"
 #include "base/parallel.h"
 #include "scene/buffers.h"
+#include "scene/scene.h"
 
 namespace sheer {
 
@@ -131,6 +132,10 @@ struct KdTreeShape {
   double sah_cost = 0;
 };
 KdTreeShape AnalyzeKdTree(const KdNode* nodes, uint32_t node_count, uint32_t index_count, const Aabb& bounds);
+
+// Builds the Zhou tree of host triangles `repeat` times on the CUDA backend and copies the last
+// tree back; build_ms gets each build's time. Throws sheer::Error in builds without CUDA.
+void BuildZhouOnCuda(const Triangles& tris, int repeat, KdTree<CpuBackend>* tree, std::vector<double>* build_ms);
 
 // Copies a tree's nodes and indices to host memory.
 template <class B>

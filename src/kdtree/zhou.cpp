@@ -5,4 +5,10 @@ namespace sheer {
 
 template class ZhouBuilder<CpuBackend>;
 
+#if !SHEER_HAS_CUDA
+void BuildZhouOnCuda(const Triangles&, int, KdTree<CpuBackend>*, std::vector<double>*) {
+  throw Error("this build has no CUDA backend");
+}
+#endif
+
 }  // namespace sheer

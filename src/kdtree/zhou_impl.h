@@ -36,7 +36,11 @@ SHEER_CPU_GPU inline int Popcount(uint64_t x) {
 #if defined(__CUDA_ARCH__)
   return __popcll(x);
 #else
-  return __builtin_popcountll(x);
+  // SWAR count: the portable build has no popcnt instruction
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return int((x * 0x0101010101010101ull) >> 56);
 #endif
 }
 
