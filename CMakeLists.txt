@@ -93,6 +93,10 @@ sheer_stage(base PkgConfig::STB)
 sheer_stage(bsdf sheer_base)
 sheer_stage(scene sheer_bsdf tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 sheer_stage(kdtree sheer_scene)
+if(SHEER_HAS_CUDA)
+  # The kd-tree is bit-identical on both backends: no fused multiply-adds in its kernels.
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/kdtree.cu PROPERTIES COMPILE_OPTIONS --fmad=false)
+endif()
 sheer_stage(cloth sheer_scene)
 sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 
