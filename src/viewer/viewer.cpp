@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "base/error.h"
 #include "base/image.h"
@@ -63,6 +64,9 @@ int KeyCode(const std::string& name) {
   return GLFW_KEY_UNKNOWN;
 }
 
+// Width of the panel at the window's left, in window coordinates.
+constexpr float kPanelWidth = 340.0f;
+
 std::string g_glfw_error;
 void OnGlfwError(int code, const char* message) { g_glfw_error = std::to_string(code) + ": " + message; }
 
@@ -99,11 +103,15 @@ struct ViewerState {
   std::vector<KdNodeBox> boxes;
   KdViewGeometry geometry;
   double fps = 0;
+  std::string status;  // the last backend switch, shown in the panel
 };
 
 void SwitchBackend(ViewerState* s) {
   BackendKind wanted = s->source->Backend() == BackendKind::kCuda ? BackendKind::kCpu : BackendKind::kCuda;
   BackendKind kind = ChooseBackend(BackendName(wanted));
+  s->status = kind == wanted
+                  ? std::string("switched to ") + BackendName(kind)
+                  : std::string(BackendName(wanted)) + " is not available here; staying on " + BackendName(kind);
   if (kind == s->source->Backend()) return;
   s->source = MakeFrameSource(kind, s->scene);
 }
@@ -273,13 +281,14 @@ bool WovenMaterialControls(Material* m) {
 }
 
 void Panel(ViewerState* s, const ViewerTimings& t) {
-  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Sheer");
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth, ImGui::GetIO().DisplaySize.y));
+  ImGui::Begin("Sheer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::Text("%s backend, %u triangles, %u kd-tree nodes", BackendName(s->source->Backend()), t.triangles, t.kd_nodes);
   ImGui::Text("%.2f fps  (%dx%d, depth %d)", s->fps, s->render.width, s->render.height, s->render.trace_depth);
   ImGui::Text("cloth %.1f ms  build %.1f ms", t.cloth_ms, t.build_ms);
   ImGui::Text("trace %.1f ms  shade %.1f ms", t.trace_ms, t.shade_ms);
+  if (!s->status.empty()) ImGui::TextUnformatted(s->status.c_str());
   if (ImGui::CollapsingHeader("Frame", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Checkbox("pause cloth (P)", &s->paused);
     if (ImGui::SliderFloat("wind m/s (+ -)", &s->scene.wind.speed, 0.0f, 10.0f))
@@ -317,10 +326,10 @@ void Panel(ViewerState* s, const ViewerTimings& t) {
   ImGui::End();
 }
 
-// Splits the framebuffer between the traced image and the kd-tree view, each fitted to the
-// render aspect.
-void LayOut(ViewerState* s, int width, int height) {
-  Viewport whole = {0, 0, width, height};
+// Splits the framebuffer right of the panel between the traced image and the kd-tree view, each
+// fitted to the render aspect.
+void LayOut(ViewerState* s, int panel_width, int width, int height) {
+  Viewport whole = {panel_width, 0, std::max(1, width - panel_width), height};
   s->traced_viewport = Viewport();
   s->kdtree_viewport = Viewport();
   if (!s->show_kdtree) {
@@ -328,9 +337,9 @@ void LayOut(ViewerState* s, int width, int height) {
   } else if (s->kdtree_alone) {
     s->kdtree_viewport = FitAspect(whole, s->render.width, s->render.height);
   } else {
-    int half = width / 2;
-    s->traced_viewport = FitAspect({0, 0, half, height}, s->render.width, s->render.height);
-    s->kdtree_viewport = FitAspect({half, 0, width - half, height}, s->render.width, s->render.height);
+    int half = whole.width / 2;
+    s->traced_viewport = FitAspect({whole.x, 0, half, height}, s->render.width, s->render.height);
+    s->kdtree_viewport = FitAspect({whole.x + half, 0, whole.width - half, height}, s->render.width, s->render.height);
   }
 }
 
@@ -453,7 +462,10 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
     if (!s->paused) s->source->Step(dt);
     int width, height;
     glfwGetFramebufferSize(glfw.window, &width, &height);
-    LayOut(s, width, height);
+    int window_width, window_height;
+    glfwGetWindowSize(glfw.window, &window_width, &window_height);
+    int panel_width = s->panel ? int(kPanelWidth * width / std::max(1, window_width)) : 0;
+    LayOut(s, panel_width, width, height);
     if (s->pick_requested) PickClicked(s);
 
     // Traced frame

@@ -13,7 +13,7 @@ enum class ViewerLayout { kSide, kTraced, kKdTree };
 
 struct ViewerOptions {
   std::string backend = "cpu";
-  int window_width = 1280;
+  int window_width = 1360;
   int window_height = 720;
   ViewerLayout layout = ViewerLayout::kSide;
   bool panel = true;       // the ImGui panel
