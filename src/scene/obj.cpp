@@ -293,7 +293,8 @@ MtlFile ScanMtl(const std::string& text, const std::string& path) {
     if (key == "newmtl") {
       // tinyobjloader names the material by the rest of the line
       std::string name(text.data() + line.begin, text.data() + line.end);
-      name = name.substr(name.find("newmtl") + 7);
+      size_t at = name.find("newmtl") + 6;
+      name = at < name.size() ? name.substr(at + 1) : std::string();
       size_t last = name.find_last_not_of(" \t");
       name = last == std::string::npos ? "" : name.substr(0, last + 1);
       if (name.empty()) throw Error(loc, "newmtl needs a material name");

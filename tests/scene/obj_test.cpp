@@ -384,6 +384,15 @@ TEST(ObjErrors, MtlValueOutOfRangeNamesTheMtlLine) {
   EXPECT_TRUE(Contains(message, "bin.mtl:2: binary data"));
 }
 
+TEST(ObjErrors, NewmtlWithoutAName) {
+  // Found by tests/fuzz/obj_fuzz: an exception other than sheer::Error escaped
+  std::string dir = TempDir();
+  WriteFile(dir + "/anon.mtl", "newmtl a\nKd 0.5 0.5 0.5\nnewmtl\nKd 1 1 1\n");
+  std::string obj = "mtllib anon.mtl\n" + std::string(kSquare) + "f 1 2 3\n";
+  EXPECT_TRUE(
+      Contains(ErrorOf([&] { LoadObjText(dir, "anon.obj", obj); }), "anon.mtl:3: newmtl needs a material name"));
+}
+
 TEST(ObjErrors, FaceWithTooManyCorners) {
   std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
   for (int i = 0; i < 5000; ++i) text += " 1 2 3";
