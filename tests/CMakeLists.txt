@@ -30,3 +30,9 @@ if(SHEER_VIEWER)
 endif()
 # Tests of the command-line program as a user runs it (build/sheer).
 sheer_stage_tests(app sheer_render)
+
+# libFuzzer targets of the scene loaders (clang only).
+option(SHEER_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(SHEER_FUZZ)
+  add_subdirectory(fuzz)
+endif()
