@@ -1,0 +1,446 @@
+// The cloth kernels, written once over the backend B, and ClothSimulation<B> on top of them.
+// Included by cloth.cpp (CpuBackend) and cloth.cu (CudaBackend) only.
+#pragma once
+
+#include <thrust/copy.h>
+
+#include <cmath>
+#include <string>
+
+#include "base/error.h"
+#include "cloth/cloth.h"
+
+namespace sheer {
+namespace cloth {
+
+// The particle grid: particle (c, r) is column c along the rod and row r down from it; row 0
+// hangs on the rod. Cell (c, r) spans columns c, c + 1 and rows r, r + 1 and holds two triangles
+// facing +z at rest: k = 0 is (c, r), (c, r + 1), (c + 1, r); k = 1 is (c + 1, r), (c, r + 1), (c + 1, r + 1).
+
+SHEER_CPU_GPU inline void TriangleVertices(const ClothConfig& g, int t, int* a, int* b, int* c) {
+  int cell = t >> 1, rr = int(g.by_cells.Quotient(uint32_t(cell))), cc = cell - rr * (g.nx - 1);
+  if ((t & 1) == 0) {
+    *a = g.Index(cc, rr);
+    *b = g.Index(cc, rr + 1);
+    *c = g.Index(cc + 1, rr);
+  } else {
+    *a = g.Index(cc + 1, rr);
+    *b = g.Index(cc, rr + 1);
+    *c = g.Index(cc + 1, rr + 1);
+  }
+}
+
+// The triangles around particle (c, r), in a fixed order: at most six; returns the count.
+SHEER_CPU_GPU inline int AdjacentTriangles(const ClothConfig& g, int c, int r, int* tris) {
+  const int cell_dc[6] = {0, -1, -1, 0, 0, -1}, cell_dr[6] = {0, 0, 0, -1, -1, -1}, k[6] = {0, 0, 1, 0, 1, 1};
+  int n = 0;
+  for (int j = 0; j < 6; ++j) {
+    int cc = c + cell_dc[j], rr = r + cell_dr[j];
+    if (cc < 0 || rr < 0 || cc >= g.nx - 1 || rr >= g.ny - 1) continue;
+    tris[n++] = 2 * (rr * (g.nx - 1) + cc) + k[j];
+  }
+  return n;
+}
+
+// Twice the area times the unit normal of triangle t.
+SHEER_CPU_GPU inline Vec3 TriangleCross(const ClothConfig& g, const Vec3* x, int t) {
+  int a, b, c;
+  TriangleVertices(g, t, &a, &b, &c);
+  return Cross(x[b] - x[a], x[c] - x[a]);
+}
+
+// Inverse mass per axis: the rod's row is fixed, or with sliding rings free along the rod only.
+SHEER_CPU_GPU inline Vec3 InverseMass(const ClothConfig& g, int r) {
+  if (r > 0) return Vec3(g.inverse_mass);
+  return g.sliding_rings ? Vec3(g.inverse_mass, 0, 0) : Vec3(0.0f);
+}
+
+SHEER_CPU_GPU inline float Larger(float a, float b) { return a > b ? a : b; }
+
+// Gusts: smooth value noise in [-1, 1] over (time / gust period, position along the rod).
+SHEER_CPU_GPU inline float LatticeValue(int i, int j) {
+  uint32_t h = uint32_t(i) * 0x8da6b343u ^ uint32_t(j) * 0xd8163841u;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return float(h >> 8) * (2.0f / 16777216.0f) - 1.0f;
+}
+
+SHEER_CPU_GPU inline float GustNoise(float u, float v) {
+  float fu = floorf(u), fv = floorf(v);
+  int i = int(fu), j = int(fv);
+  float su = u - fu, sv = v - fv;
+  su = su * su * (3 - 2 * su);
+  sv = sv * sv * (3 - 2 * sv);
+  float a = LatticeValue(i, j) + su * (LatticeValue(i + 1, j) - LatticeValue(i, j));
+  float b = LatticeValue(i, j + 1) + su * (LatticeValue(i + 1, j + 1) - LatticeValue(i, j + 1));
+  return a + sv * (b - a);
+}
+
+// Width along the rod over which a gust varies (metres).
+constexpr float kGustWidth = 0.7f;
+
+// Wind speed (m/s) at a position along the rod: the mean speed times 1 + gust_strength x noise.
+SHEER_CPU_GPU inline float AirSpeed(const ClothConfig& g, float along_rod, float time) {
+  float gust = GustNoise(time / g.gust_period, along_rod * (1.0f / kGustWidth));
+  return g.wind_speed * Larger(0.0f, 1 + g.gust_strength * gust);
+}
+
+// Aerodynamic force on a triangle of area A and unit normal n moving at vr relative to the air:
+// drag -1/2 rho A C_d |vr.n| vr against the motion and lift -1/2 rho A C_l (|vr| (vr.n) n -
+// (vr.n)^2 vr / |vr|) perpendicular to it, both scaling with the area the air sees. Written with
+// the triangle's cross product (2 A n) to need one division.
+SHEER_CPU_GPU inline Vec3 AerodynamicForce(const ClothConfig& g, Vec3 cross, Vec3 vr) {
+  float c2 = LengthSquared(cross), s2 = LengthSquared(vr);
+  if (c2 <= 0 || s2 < 1e-12f) return Vec3(0.0f);
+  float cl = sqrtf(c2), s = sqrtf(s2), vc = Dot(vr, cross), inv = 1 / (cl * s);
+  Vec3 drag = vr * (g.drag * fabsf(vc));
+  Vec3 lift = (cross * s - vr * (vc * cl * inv)) * (g.lift * vc * s * inv);
+  return (drag + lift) * (-0.25f * kAirDensity);
+}
+
+// Push a point out of a collider grown by the collision margin.
+SHEER_CPU_GPU inline Vec3 PushOut(const Collider& k, Vec3 p) {
+  if (k.type == Collider::kSphere) {
+    Vec3 d = p - k.center;
+    float radius = k.radius + kClothMargin, d2 = LengthSquared(d);
+    if (d2 >= radius * radius) return p;
+    return d2 > 1e-12f ? k.center + d * (radius / sqrtf(d2)) : k.center + Vec3(0, radius, 0);
+  }
+  Vec3 lo = k.lo - Vec3(kClothMargin), hi = k.hi + Vec3(kClothMargin);
+  if (p.x <= lo.x || p.y <= lo.y || p.z <= lo.z || p.x >= hi.x || p.y >= hi.y || p.z >= hi.z) return p;
+  // Leave through the nearest face
+  int axis = 0;
+  bool to_lo = true;
+  float best = kInfinity;
+  for (int a = 0; a < 3; ++a) {
+    if (p[a] - lo[a] < best) best = p[a] - lo[a], axis = a, to_lo = true;
+    if (hi[a] - p[a] < best) best = hi[a] - p[a], axis = a, to_lo = false;
+  }
+  p[axis] = to_lo ? lo[axis] : hi[axis];
+  return p;
+}
+
+// One colour of distance constraints: edges from particle (c, r) to (c + dc, r + dr) for
+// c = c0, c0 + c_step, ... (nc of them) and r = r0, r0 + r_step, ... (nr); no two share a particle.
+struct EdgeColour {
+  int c0, r0, c_step, r_step, nc, nr, dc, dr;
+  float rest;
+  bool bend;
+  Divider by_nc;
+};
+
+constexpr int kMaxColours = 16;
+
+// The graph colouring of the grid's constraints: stretch (structural edges) along the rod and down
+// the curtain, 2 colours each; shear (both cell diagonals), 2 colours each; bending as distance
+// across two cells, 4 colours along each axis.
+inline int EdgeColours(const ClothConfig& g, EdgeColour* out) {
+  int n = 0;
+  auto add = [&](int c0, int c_end, int c_step, int r0, int r_end, int r_step, int dc, int dr, float rest, bool bend) {
+    int nc = c_end > c0 ? (c_end - c0 + c_step - 1) / c_step : 0;
+    int nr = r_end > r0 ? (r_end - r0 + r_step - 1) / r_step : 0;
+    if (nc > 0 && nr > 0) out[n++] = {c0, r0, c_step, r_step, nc, nr, dc, dr, rest, bend, Divider::Of(uint32_t(nc))};
+  };
+  float diagonal = sqrtf(g.dx * g.dx + g.dy * g.dy);
+  for (int k = 0; k < 2; ++k) add(k, g.nx - 1, 2, 0, g.ny, 1, 1, 0, g.dx, false);
+  for (int k = 0; k < 2; ++k) add(0, g.nx, 1, k, g.ny - 1, 2, 0, 1, g.dy, false);
+  for (int k = 0; k < 2; ++k) add(0, g.nx - 1, 1, k, g.ny - 1, 2, 1, 1, diagonal, false);
+  for (int k = 0; k < 2; ++k) add(1, g.nx, 1, k, g.ny - 1, 2, -1, 1, diagonal, false);
+  for (int k = 0; k < 4; ++k) add(k, g.nx - 2, 4, 0, g.ny, 1, 2, 0, 2 * g.dx, true);
+  for (int k = 0; k < 4; ++k) add(0, g.nx, 1, k, g.ny - 2, 4, 0, 2, 2 * g.dy, true);
+  return n;
+}
+
+// Kernels
+
+// The wind speed per column of cells, for this step's time.
+template <class B>
+void Gusts(const ClothConfig g, float* air_speed, float time) {
+  ParallelFor<B>("cloth.gusts", g.nx - 1,
+                 [=] SHEER_CPU_GPU(int64_t c) { air_speed[c] = AirSpeed(g, (float(c) + 0.5f) * g.dx, time); });
+}
+
+// A third of each triangle's aerodynamic force, for each of its vertices.
+template <class B>
+void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force) {
+  ParallelFor<B>("cloth.aerodynamics", 2 * int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
+    int t = int(i), a, b, c;
+    TriangleVertices(g, t, &a, &b, &c);
+    Vec3 pa = x[a];
+    Vec3 vr = (v[a] + v[b] + v[c]) * (1.0f / 3.0f) -
+              g.wind_direction * air_speed[(t >> 1) - int(g.by_cells.Quotient(uint32_t(t >> 1))) * (g.nx - 1)];
+    force[t] = AerodynamicForce(g, Cross(x[b] - pa, x[c] - pa), vr) * (1.0f / 3.0f);
+  });
+}
+
+// Gravity and the aerodynamic forces of the adjacent triangles move the particles (explicit).
+template <class B>
+void Predict(const ClothConfig g, Vec3* x, Vec3* x_prev, Vec3* v, const Vec3* force, float h) {
+  ParallelFor<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+    int c, r;
+    g.Particle(i, &c, &r);
+    int tris[6];
+    int n = AdjacentTriangles(g, c, r, tris);
+    Vec3 f = g.gravity * g.particle_mass;
+    for (int j = 0; j < n; ++j) f += force[tris[j]];
+    Vec3 vel = v[i] + InverseMass(g, r) * f * h;
+    x_prev[i] = x[i];
+    x[i] = x[i] + vel * h;
+    v[i] = vel;
+  });
+}
+
+// XPBD distance constraints of one colour, one iteration from lambda = 0 (small steps).
+template <class B>
+void SolveDistanceColour(const ClothConfig g, Vec3* x, const EdgeColour e, float alpha_tilde) {
+  ParallelFor<B>("cloth.distance", int64_t(e.nc) * e.nr, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t k = uint32_t(i), row = e.by_nc.Quotient(k);
+    int c = e.c0 + e.c_step * int(k - row * uint32_t(e.nc)), r = e.r0 + e.r_step * int(row);
+    int a = g.Index(c, r), b = g.Index(c + e.dc, r + e.dr);
+    Vec3 pa = x[a], pb = x[b], d = pa - pb;
+    float l2 = LengthSquared(d);
+    if (l2 < 1e-18f) return;
+    float l = sqrtf(l2);
+    if (r > 0) {
+      // Two free particles of equal mass
+      float s = g.inverse_mass * (e.rest - l) / (l * (2 * g.inverse_mass + alpha_tilde));
+      x[a] = pa + d * s;
+      x[b] = pb - d * s;
+      return;
+    }
+    // Sliding rings may bunch up along the rod: their edges resist stretching only
+    if (e.dr == 0 && g.sliding_rings && l < e.rest) return;
+    Vec3 n = d / l;
+    Vec3 wa = InverseMass(g, r) * n, wb = InverseMass(g, r + e.dr) * n;
+    float w = Dot(wa, n) + Dot(wb, n) + alpha_tilde;
+    if (w <= 0) return;
+    float dlambda = (e.rest - l) / w;
+    x[a] = pa + wa * dlambda;
+    x[b] = pb - wb * dlambda;
+  });
+}
+
+// Sliding rings: the first ring is anchored at the rod's start; the others stay on the rod, in
+// order, at least a quarter of the rest spacing apart. One sequential sweep (a single thread).
+template <class B>
+void SlideRings(const ClothConfig g, Vec3* x) {
+  ParallelFor<B>("cloth.rings", 1, [=] SHEER_CPU_GPU(int64_t) {
+    float gap = 0.25f * g.dx, rod_end = g.rod_start.x + g.rod_length;
+    x[0] = g.rod_start;
+    for (int c = 1; c < g.nx; ++c) {
+      float lo = x[c - 1].x + gap, hi = rod_end - (g.nx - 1 - c) * gap;
+      x[c] = Vec3(Clamp(x[c].x, lo, hi), g.rod_start.y, g.rod_start.z);
+    }
+  });
+}
+
+// Tethers, collisions, then the new velocities (with damping) from the positions.
+template <class B>
+void Finish(const ClothConfig g, Vec3* x, const Vec3* x_prev, Vec3* v, const Collider* colliders, float h) {
+  float keep = Larger(0.0f, 1 - g.damping * h), inv_h = 1 / h;
+  ParallelFor<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+    int c, r;
+    g.Particle(i, &c, &r);
+    if (r == 0) {
+      v[i] = g.sliding_rings ? (x[i] - x_prev[i]) * (inv_h * keep) : Vec3(0.0f);
+      return;
+    }
+    Vec3 p = x[i];
+    // Tether: no farther from the column's particle on the rod than at rest
+    if (g.tethers) {
+      Vec3 anchor = x[c], d = p - anchor;
+      float limit = r * g.dy, d2 = LengthSquared(d);
+      if (d2 > limit * limit) p = anchor + d * (limit / sqrtf(d2));
+    }
+    for (uint32_t k = 0; k < g.collider_count; ++k) p = PushOut(colliders[k], p);
+    p.z = Larger(p.z, g.wall_z + kClothMargin);
+    p.y = Larger(p.y, kClothMargin);
+    x[i] = p;
+    v[i] = (p - x_prev[i]) * (inv_h * keep);
+  });
+}
+
+// Smooth vertex normals: the area-weighted sum of the adjacent triangles' normals, per vertex.
+template <class B>
+void VertexNormals(const ClothConfig g, const Vec3* x, Vec3* normal) {
+  ParallelFor<B>("cloth.normals", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+    int tris[6];
+    int c, r;
+    g.Particle(i, &c, &r);
+    int n = AdjacentTriangles(g, c, r, tris);
+    Vec3 sum(0.0f);
+    for (int j = 0; j < n; ++j) sum += TriangleCross(g, x, tris[j]);
+    float l = Length(sum);
+    normal[i] = l > 0 ? sum / l : Vec3(0, 0, 1);
+  });
+}
+
+template <class B>
+void WriteCurtain(const ClothConfig g, const Vec3* x, const Vec3* normal, TriangleBuffers<B>* out, size_t offset,
+                  uint32_t material) {
+  Vec3 *p0 = Data(out->p0) + offset, *p1 = Data(out->p1) + offset, *p2 = Data(out->p2) + offset;
+  Vec3 *n0 = Data(out->n0) + offset, *n1 = Data(out->n1) + offset, *n2 = Data(out->n2) + offset;
+  uint32_t* m = Data(out->material) + offset;
+  ParallelFor<B>("cloth.triangles", 2 * int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t t) {
+    int a, b, c;
+    TriangleVertices(g, int(t), &a, &b, &c);
+    p0[t] = x[a];
+    p1[t] = x[b];
+    p2[t] = x[c];
+    n0[t] = normal[a];
+    n1[t] = normal[b];
+    n2[t] = normal[c];
+    m[t] = material;
+  });
+}
+
+}  // namespace cloth
+
+template <class B>
+void ClothSimulation<B>::Init(const Scene& scene) {
+  const CurtainDesc& d = scene.curtain;
+  const WindDesc& w = scene.wind;
+  FileLoc loc{scene.source.empty() ? std::string("scene") : scene.source, 0};
+  auto check = [&](bool ok, const std::string& what) {
+    if (!ok) throw Error(loc, what);
+  };
+  auto str = [](double v) { return std::to_string(v); };
+  check(d.columns >= 2 && d.columns <= 2048, "curtain columns must be in [2, 2048], got " + std::to_string(d.columns));
+  check(d.rows >= 2 && d.rows <= 2048, "curtain rows must be in [2, 2048], got " + std::to_string(d.rows));
+  check(std::isfinite(d.width) && d.width > 0, "curtain width must be positive metres, got " + str(d.width));
+  check(std::isfinite(d.height) && d.height > 0, "curtain height must be positive metres, got " + str(d.height));
+  check(IsFinite(d.rod_start), "curtain rod_start must be finite");
+  check(std::isfinite(d.mass) && d.mass > 0, "curtain mass must be positive kg/m^2, got " + str(d.mass));
+  check(std::isfinite(d.stretch_compliance) && d.stretch_compliance >= 0,
+        "curtain stretch_compliance must be 0 or more, got " + str(d.stretch_compliance));
+  check(std::isfinite(d.bend_compliance) && d.bend_compliance >= 0,
+        "curtain bend_compliance must be 0 or more, got " + str(d.bend_compliance));
+  check(std::isfinite(d.damping) && d.damping >= 0 && d.damping <= 100,
+        "curtain damping must be in [0, 100] per second, got " + str(d.damping));
+  check(d.substeps >= 1 && d.substeps <= 200,
+        "curtain substeps must be in [1, 200], got " + std::to_string(d.substeps));
+  check(std::isfinite(d.wall_gap) && d.wall_gap >= 0,
+        "curtain wall_gap must be 0 or more metres, got " + str(d.wall_gap));
+  check(std::isfinite(d.drag_coefficient) && d.drag_coefficient >= 0 && d.drag_coefficient <= 10,
+        "curtain drag_coefficient must be in [0, 10], got " + str(d.drag_coefficient));
+  check(std::isfinite(d.lift_coefficient) && d.lift_coefficient >= 0 && d.lift_coefficient <= 10,
+        "curtain lift_coefficient must be in [0, 10], got " + str(d.lift_coefficient));
+  check(std::isfinite(w.speed) && w.speed >= 0 && w.speed <= 100,
+        "wind speed must be in [0, 100] m/s, got " + str(w.speed));
+  check(IsFinite(w.direction) && (w.speed == 0 || Length(w.direction) > 0),
+        "wind direction must be a finite, non-zero vector");
+  check(std::isfinite(w.gust_strength) && w.gust_strength >= 0 && w.gust_strength <= 10,
+        "wind gust_strength must be in [0, 10], got " + str(w.gust_strength));
+  check(std::isfinite(w.gust_period) && w.gust_period > 0,
+        "wind gust_period must be positive seconds, got " + str(w.gust_period));
+  for (size_t k = 0; k < scene.colliders.size(); ++k) {
+    const Collider& c = scene.colliders[k];
+    std::string name = "collider " + std::to_string(k);
+    if (c.type == Collider::kSphere)
+      check(IsFinite(c.center) && std::isfinite(c.radius) && c.radius > 0,
+            name + ": a sphere needs a finite centre and a positive radius");
+    else
+      check(IsFinite(c.lo) && IsFinite(c.hi) && c.lo.x <= c.hi.x && c.lo.y <= c.hi.y && c.lo.z <= c.hi.z,
+            name + ": a box needs finite min <= max");
+  }
+
+  ClothConfig& g = config_;
+  g = ClothConfig();
+  g.nx = d.columns;
+  g.ny = d.rows;
+  g.by_nx = Divider::Of(uint32_t(g.nx));
+  g.by_cells = Divider::Of(uint32_t(g.nx - 1));
+  g.substeps = d.substeps;
+  g.dx = d.width / (d.columns - 1);
+  g.dy = d.height / (d.rows - 1);
+  g.rod_start = d.rod_start;
+  g.rod_length = d.width;
+  g.particle_mass = d.mass * d.width * d.height / (float(d.columns) * d.rows);
+  g.inverse_mass = 1 / g.particle_mass;
+  g.stretch_compliance = d.stretch_compliance;
+  g.bend_compliance = d.bend_compliance;
+  g.damping = d.damping;
+  g.sliding_rings = d.sliding_rings;
+  g.tethers = d.tethers;
+  g.wall_z = d.rod_start.z - d.wall_gap;
+  g.wind_direction = w.speed > 0 ? Normalize(w.direction) : Vec3(0, 0, 1);
+  g.wind_speed = w.speed;
+  g.gust_strength = w.gust_strength;
+  g.gust_period = w.gust_period;
+  g.drag = d.drag_coefficient;
+  g.lift = d.lift_coefficient;
+  g.collider_count = uint32_t(scene.colliders.size());
+
+  // Hang flat from the rod; length that would reach below the floor lies on it, into the room
+  std::vector<Vec3> rest(size_t(g.nx) * g.ny);
+  float drop = g.rod_start.y - kClothMargin;
+  for (int r = 0; r < g.ny; ++r)
+    for (int c = 0; c < g.nx; ++c) {
+      Vec3 p = g.RestPosition(c, r);
+      float down = r * g.dy;
+      if (down > drop && drop > 0) p = Vec3(p.x, kClothMargin, g.rod_start.z + (down - drop));
+      rest[g.Index(c, r)] = p;
+    }
+  x_ = rest;
+  x_prev_ = rest;
+  v_.assign(rest.size(), Vec3(0.0f));
+  triangle_force_.assign(TriangleCount(), Vec3(0.0f));
+  air_speed_.assign(g.nx - 1, 0.0f);
+  vertex_normal_.assign(rest.size(), Vec3(0, 0, 1));
+  colliders_ = scene.colliders;
+  pending_ = 0;
+  steps_ = 0;
+}
+
+template <class B>
+void ClothSimulation<B>::Step(float dt) {
+  if (!(dt >= 0) || !std::isfinite(dt)) throw Error("cloth step must be 0 or more seconds, got " + std::to_string(dt));
+  pending_ += dt;
+  while (pending_ >= kClothStep * (1 - 1e-4)) {
+    pending_ -= kClothStep;
+    Advance();
+  }
+}
+
+template <class B>
+void ClothSimulation<B>::Advance() {
+  const ClothConfig g = config_;
+  float h = float(kClothStep / g.substeps);
+  float stretch_alpha = g.stretch_compliance / (h * h), bend_alpha = g.bend_compliance / (h * h);
+  cloth::EdgeColour colours[cloth::kMaxColours];
+  int colour_count = cloth::EdgeColours(g, colours);
+  Vec3 *x = Data(x_), *x_prev = Data(x_prev_), *v = Data(v_), *force = Data(triangle_force_);
+  float* air_speed = Data(air_speed_);
+  const Collider* colliders = Data(colliders_);
+  cloth::Gusts<B>(g, air_speed, float(Time()));
+  for (int s = 0; s < g.substeps; ++s) {
+    cloth::AerodynamicForces<B>(g, x, v, air_speed, force);
+    cloth::Predict<B>(g, x, x_prev, v, force, h);
+    for (int k = 0; k < colour_count; ++k)
+      cloth::SolveDistanceColour<B>(g, x, colours[k], colours[k].bend ? bend_alpha : stretch_alpha);
+    if (g.sliding_rings) cloth::SlideRings<B>(g, x);
+    cloth::Finish<B>(g, x, x_prev, v, colliders, h);
+  }
+  ++steps_;
+}
+
+template <class B>
+void ClothSimulation<B>::WriteTriangles(TriangleBuffers<B>* tris, size_t offset, uint32_t material) const {
+  if (tris->size() < offset + TriangleCount())
+    throw Error("cloth: triangle buffers hold " + std::to_string(tris->size()) + " triangles, the curtain needs " +
+                std::to_string(offset + TriangleCount()));
+  cloth::VertexNormals<B>(config_, Data(x_), Data(vertex_normal_));
+  cloth::WriteCurtain<B>(config_, Data(x_), Data(vertex_normal_), tris, offset, material);
+}
+
+template <class B>
+std::vector<Vec3> ClothSimulation<B>::Positions() const {
+  std::vector<Vec3> out(x_.size());
+  thrust::copy(x_.begin(), x_.end(), out.begin());
+  return out;
+}
+
+}  // namespace sheer
