@@ -52,8 +52,16 @@ SHEER_CPU_GPU inline int LowestBit(uint64_t x) {
 #endif
 }
 
+// Union of two boxes with plain comparisons (they inline; the boxes hold no NaN).
 struct AabbUnion {
-  SHEER_CPU_GPU Aabb operator()(const Aabb& a, const Aabb& b) const { return Union(a, b); }
+  SHEER_CPU_GPU Aabb operator()(const Aabb& a, const Aabb& b) const {
+    Aabb r;
+    for (int k = 0; k < 3; ++k) {
+      r.lo[k] = a.lo[k] < b.lo[k] ? a.lo[k] : b.lo[k];
+      r.hi[k] = a.hi[k] > b.hi[k] ? a.hi[k] : b.hi[k];
+    }
+    return r;
+  }
 };
 
 // Per child of a level: how many large nodes, small roots, and references of each it adds.
@@ -421,7 +429,7 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
-void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
+void SmallNodeStage(ZhouBuffers<B>& z) {
   uint32_t roots = uint32_t(z.sr_cell.size());
   z.sr_node_budget.resize(roots + 1);
   z.sr_ref_budget.resize(roots + 1);
@@ -463,24 +471,51 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
       refs_used[r] = n;
       return;
     }
-    // Split candidates: the 6 box planes of each triangle, with masks of the triangles below and above
-    constexpr int kMaxCandidates = 6 * kLargeNodeSize;
-    float cand_pos[kMaxCandidates];
-    uint64_t cand_below[kMaxCandidates], cand_above[kMaxCandidates];
+    // Split candidates: the 6 box planes of each triangle, sorted per axis with equal planes merged
+    // (owners: the triangles whose box starts or ends there), with masks of the triangles below and
+    // above: below = lo < s or flat at s, above = hi > s, as prefix unions over the sorted planes
+    constexpr int kAxisCandidates = 2 * kLargeNodeSize;
+    float cand_pos[3 * kAxisCandidates];
+    uint64_t cand_owner[3 * kAxisCandidates], cand_below[3 * kAxisCandidates], cand_above[3 * kAxisCandidates];
+    int cand_count[3];
     const Aabb* boxes = sref_box + first;
-    for (uint32_t j = 0; j < n; ++j)
-      for (int e = 0; e < 6; ++e) {
-        int axis = e >> 1;
-        float s = (e & 1) ? boxes[j].hi[axis] : boxes[j].lo[axis];
-        uint64_t below = 0, above = 0;
-        for (uint32_t m = 0; m < n; ++m) {
-          if (GoesBelow(boxes[m], axis, s)) below |= uint64_t(1) << m;
-          if (GoesAbove(boxes[m], axis, s)) above |= uint64_t(1) << m;
+    uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
+    for (int axis = 0; axis < 3; ++axis) {
+      float* pos = cand_pos + axis * kAxisCandidates;
+      uint64_t* starts = cand_below + axis * kAxisCandidates;
+      uint64_t* ends = cand_above + axis * kAxisCandidates;
+      int m = 0;
+      for (uint32_t j = 0; j < n; ++j)
+        for (int e = 0; e < 2; ++e) {
+          float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
+          uint64_t bit = uint64_t(1) << j;
+          int k = m;
+          while (k > 0 && pos[k - 1] > x) --k;
+          if (k == 0 || pos[k - 1] != x) {
+            for (int q = m; q > k; --q) {
+              pos[q] = pos[q - 1];
+              starts[q] = starts[q - 1];
+              ends[q] = ends[q - 1];
+            }
+            pos[k] = x;
+            starts[k] = ends[k] = 0;
+            ++m;
+          } else {
+            --k;
+          }
+          (e ? ends[k] : starts[k]) |= bit;
         }
-        cand_pos[6 * j + e] = s;
-        cand_below[6 * j + e] = below;
-        cand_above[6 * j + e] = above;
+      cand_count[axis] = m;
+      uint64_t started = 0, ended = 0;
+      for (int k = 0; k < m; ++k) {
+        uint64_t s_k = starts[k], e_k = ends[k];
+        cand_owner[axis * kAxisCandidates + k] = s_k | e_k;
+        starts[k] = started | (s_k & e_k);
+        started |= s_k;
+        ended |= e_k;
+        ends[k] = all & ~ended;
       }
+    }
     // Depth-first over the subtree, preorder; the right child's index is patched into its parent
     struct Item {
       uint64_t set;
@@ -489,7 +524,6 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
     };
     Item stack[kMaxTreeDepth + 4];
     int sp = 0;
-    uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
     stack[sp++] = {all, sr_cell[r], sr_depth[r], kNoParent};
     uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
     while (sp > 0) {
@@ -505,17 +539,18 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
       if (count > 0 && area > 0 && it.depth < uint32_t(kMaxTreeDepth)) {
         Vec3 ext = it.cell.Extent();
         float inv_area = 1.0f / area;
-        for (uint64_t bits = it.set; bits; bits &= bits - 1) {
-          int j = LowestBit(bits);
-          for (int e = 0; e < 6; ++e) {
-            int axis = e >> 1;
-            int c = 6 * j + e;
+        for (int axis = 0; axis < 3; ++axis) {
+          int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
+          float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+          float lo = it.cell.lo[axis], hi = it.cell.hi[axis];
+          for (int k = 0; k < cand_count[axis]; ++k) {
+            int c = axis * kAxisCandidates + k;
             float s = cand_pos[c];
-            if (!(s > it.cell.lo[axis] && s < it.cell.hi[axis])) continue;
-            int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
-            float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
-            float area_below = 2 * (face + perimeter * (s - it.cell.lo[axis]));
-            float area_above = 2 * (face + perimeter * (it.cell.hi[axis] - s));
+            if (!(s > lo)) continue;
+            if (!(s < hi)) break;
+            if (!(cand_owner[c] & it.set)) continue;
+            float area_below = 2 * (face + perimeter * (s - lo));
+            float area_above = 2 * (face + perimeter * (hi - s));
             int nb = Popcount(cand_below[c] & it.set), na = Popcount(cand_above[c] & it.set);
             float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
             if (cost < best) {
@@ -536,20 +571,11 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
         for (uint64_t bits = it.set; bits; bits &= bits - 1) out_refs[used_refs++] = sref_tri[first + LowestBit(bits)];
         continue;
       }
-      int axis = (best_c % 6) >> 1;
+      int axis = best_c / kAxisCandidates;
       float s = cand_pos[best_c];
       out_nodes[me] = KdNode::Interior(axis, s, 0);
       Aabb cell_below = ChildCell(it.cell, axis, s, 0), cell_above = ChildCell(it.cell, axis, s, 1);
       uint64_t set_below = it.set & cand_below[best_c], set_above = it.set & cand_above[best_c];
-      // A straddling triangle that does not reach into a child (only its box does) leaves that child
-      for (uint64_t bits = set_below & set_above; bits; bits &= bits - 1) {
-        int j = LowestBit(bits);
-        uint32_t t = sref_tri[first + j];
-        if (ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], cell_below)).Empty())
-          set_below &= ~(uint64_t(1) << j);
-        else if (ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], cell_above)).Empty())
-          set_above &= ~(uint64_t(1) << j);
-      }
       pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
       stack[sp++] = {set_above, cell_above, it.depth + 1, me};
       stack[sp++] = {set_below, cell_below, it.depth + 1, kNoParent};
@@ -722,7 +748,7 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   }
   auto t_large = Clock::now();
 
-  SmallNodeStage<B>(tris, z);
+  SmallNodeStage<B>(z);
   auto t_small = Clock::now();
 
   OutputStage<B>(z, tree);

@@ -331,5 +331,28 @@ TEST(KdTree, ReferenceTreeIsWellFormedAndRecordsStatistics) {
   }
 }
 
+TEST(KdTree, CudaBuildsTheSameTreeAsTheCpu) {
+  if (!CudaBackendBuilt() || CudaDeviceCount() == 0) GTEST_SKIP() << "no CUDA backend or device";
+  Triangles t;
+  AddGrid(&t, Vec3(-1, 0, 0), Vec3(2, 0, 0.3f), Vec3(0, 2, 0), 60, 50);
+  Rng rng(16);
+  for (int i = 0; i < 2000; ++i) {
+    Vec3 c = RandomIn(rng, Aabb(Vec3(-2), Vec3(2)));
+    AddTriangle(&t, c, c + RandomDirection(rng) * 0.3f, c + RandomDirection(rng) * 0.3f);
+  }
+  TestMesh mesh(t);
+  KdTree<CpuBackend> cpu, cuda;
+  ZhouBuilder<CpuBackend> builder;
+  builder.Build(mesh.View(), &cpu);
+  std::vector<double> ms;
+  BuildZhouOnCuda(t, 2, &cuda, &ms);
+  ASSERT_EQ(cpu.nodes.size(), cuda.nodes.size());
+  for (size_t i = 0; i < cpu.nodes.size(); ++i) {
+    ASSERT_EQ(cpu.nodes[i].bits, cuda.nodes[i].bits) << "node " << i;
+    ASSERT_EQ(cpu.nodes[i].data, cuda.nodes[i].data) << "node " << i;
+  }
+  EXPECT_TRUE(cpu.indices == cuda.indices);
+}
+
 }  // namespace
 }  // namespace sheer::test
