@@ -284,6 +284,7 @@ void Panel(ViewerState* s, const ViewerTimings& t) {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(kPanelWidth, ImGui::GetIO().DisplaySize.y));
   ImGui::Begin("Sheer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  ImGui::PushItemWidth(kPanelWidth * 0.5f);
   ImGui::Text("%s backend, %u triangles, %u kd-tree nodes", BackendName(s->source->Backend()), t.triangles, t.kd_nodes);
   ImGui::Text("%.2f fps  (%dx%d, depth %d)", s->fps, s->render.width, s->render.height, s->render.trace_depth);
   ImGui::Text("cloth %.1f ms  build %.1f ms", t.cloth_ms, t.build_ms);
@@ -323,6 +324,7 @@ void Panel(ViewerState* s, const ViewerTimings& t) {
     }
   }
   if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(ViewerKeyHelp());
+  ImGui::PopItemWidth();
   ImGui::End();
 }
 

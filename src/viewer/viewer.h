@@ -13,8 +13,8 @@ enum class ViewerLayout { kSide, kTraced, kKdTree };
 
 struct ViewerOptions {
   std::string backend = "cpu";
-  int window_width = 1360;
-  int window_height = 720;
+  int window_width = 1400;
+  int window_height = 560;
   ViewerLayout layout = ViewerLayout::kSide;
   bool panel = true;       // the ImGui panel
   std::string screenshot;  // where to save the window after `after` frames, then exit
