@@ -543,10 +543,19 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
           int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
           float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
           float lo = it.cell.lo[axis], hi = it.cell.hi[axis];
-          for (int k = 0; k < cand_count[axis]; ++k) {
+          // The first plane above the cell's lower face, by bisection
+          const float* pos = cand_pos + axis * kAxisCandidates;
+          int k0 = 0, k1 = cand_count[axis];
+          while (k0 < k1) {
+            int mid = (k0 + k1) >> 1;
+            if (pos[mid] > lo)
+              k1 = mid;
+            else
+              k0 = mid + 1;
+          }
+          for (int k = k0; k < cand_count[axis]; ++k) {
             int c = axis * kAxisCandidates + k;
             float s = cand_pos[c];
-            if (!(s > lo)) continue;
             if (!(s < hi)) break;
             if (!(cand_owner[c] & it.set)) continue;
             float area_below = 2 * (face + perimeter * (s - lo));
