@@ -18,6 +18,9 @@ namespace sheer {
 constexpr double kClothStep = 1.0 / 60.0;
 // Collision thickness: particles stay this far outside the wall, floor and colliders (metres).
 constexpr float kClothMargin = 0.01f;
+// The aerodynamic forces are evaluated every this many substeps (the wind changes far more slowly
+// than a substep, 1/1200 s at 20 substeps).
+constexpr int kAerodynamicsInterval = 4;
 // Density of air (kg/m^3).
 constexpr float kAirDensity = 1.2f;
 

@@ -417,7 +417,7 @@ void ClothSimulation<B>::Advance() {
   const Collider* colliders = Data(colliders_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
   for (int s = 0; s < g.substeps; ++s) {
-    cloth::AerodynamicForces<B>(g, x, v, air_speed, force);
+    if (s % kAerodynamicsInterval == 0) cloth::AerodynamicForces<B>(g, x, v, air_speed, force);
     cloth::Predict<B>(g, x, x_prev, v, force, h);
     for (int k = 0; k < colour_count; ++k)
       cloth::SolveDistanceColour<B>(g, x, colours[k], colours[k].bend ? bend_alpha : stretch_alpha);

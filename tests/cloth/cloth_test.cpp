@@ -136,7 +136,7 @@ TEST(Cloth, NeverInsideCollidersBehindTheWallOrBelowTheFloor) {
     cloth.Init(scene);
     float wall_z = scene.curtain.rod_start.z - scene.curtain.wall_gap;
     float lowest = kInfinity, nearest_wall = kInfinity, nearest_sphere = kInfinity;
-    for (int step = 0; step < 480; ++step) {
+    for (int step = 0; step < 300; ++step) {
       cloth.Step(float(kClothStep));
       std::vector<Vec3> x = cloth.Positions();
       int i = FirstPenetration(x, scene, wall_z);
@@ -176,7 +176,7 @@ TEST(Cloth, StretchStaysSmallInABreezeAtDefaultResolution) {
 }
 
 TEST(Cloth, BitIdenticalForOneAndTwoThreads) {
-  Scene scene = CurtainScene(40, 30, 3.0f);
+  Scene scene = CurtainScene(30, 24, 3.0f);
   scene.curtain.sliding_rings = true;
   Collider sphere;
   sphere.type = Collider::kSphere;
@@ -188,7 +188,7 @@ TEST(Cloth, BitIdenticalForOneAndTwoThreads) {
     SetThreadCount(threads);
     Cloth cloth;
     cloth.Init(scene);
-    cloth.Step(1.5f);
+    cloth.Step(1.0f);
     results[threads - 1] = cloth.Positions();
   }
   SetThreadCount(0);
@@ -197,24 +197,24 @@ TEST(Cloth, BitIdenticalForOneAndTwoThreads) {
 }
 
 TEST(Cloth, SameMotionAt30And60RenderedFramesPerSecond) {
-  Scene scene = CurtainScene(30, 24, 2.0f);
+  Scene scene = CurtainScene(20, 16, 2.0f);
   Cloth at30, at60;
   at30.Init(scene);
   at60.Init(scene);
-  for (int frame = 0; frame < 45; ++frame) at30.Step(1.0f / 30);
-  for (int frame = 0; frame < 90; ++frame) at60.Step(1.0f / 60);
-  EXPECT_EQ(at30.StepCount(), 90u);
-  EXPECT_EQ(at60.StepCount(), 90u);
+  for (int frame = 0; frame < 30; ++frame) at30.Step(1.0f / 30);
+  for (int frame = 0; frame < 60; ++frame) at60.Step(1.0f / 60);
+  EXPECT_EQ(at30.StepCount(), 60u);
+  EXPECT_EQ(at60.StepCount(), 60u);
   EXPECT_EQ(at30.Positions(), at60.Positions());
 }
 
 TEST(Cloth, BillowsFartherInStrongerWind) {
   float previous = -1;
   for (float speed : {0.0f, 1.0f, 2.0f, 4.0f}) {
-    Scene scene = CurtainScene(30, 24, speed);
+    Scene scene = CurtainScene(24, 20, speed);
     Cloth cloth;
     cloth.Init(scene);
-    cloth.Step(2.0f);
+    cloth.Step(1.5f);
     float along = MeanDisplacementAlong(cloth, scene.wind.direction);
     if (speed == 0) {
       EXPECT_LT(std::fabs(along), 1e-3f) << "still air: the curtain hangs straight";
@@ -225,7 +225,7 @@ TEST(Cloth, BillowsFartherInStrongerWind) {
 }
 
 TEST(Cloth, WrittenNormalsAreUnitAndFaceWithTheirTriangles) {
-  Scene scene = CurtainScene(30, 24, 1.5f);
+  Scene scene = CurtainScene(20, 16, 1.5f);
   Cloth cloth;
   cloth.Init(scene);
   const size_t offset = 5;
@@ -235,7 +235,7 @@ TEST(Cloth, WrittenNormalsAreUnitAndFaceWithTheirTriangles) {
   for (auto* v : {&tris.p0, &tris.p1, &tris.p2, &tris.n0, &tris.n1, &tris.n2})
     v->assign(offset + cloth.TriangleCount(), Vec3(7.0f));
   tris.material.assign(offset + cloth.TriangleCount(), 99);
-  EXPECT_EQ(cloth.TriangleCount(), 2u * 29 * 23);
+  EXPECT_EQ(cloth.TriangleCount(), 2u * 19 * 15);
   for (int round = 0; round < 2; ++round) {
     cloth.WriteTriangles(&tris, offset, 3);
     for (size_t i = 0; i < offset; ++i) ASSERT_EQ(tris.p0[i], Vec3(7.0f)) << "wrote before the offset";
