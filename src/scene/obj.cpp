@@ -77,6 +77,12 @@ void CheckText(const std::string& text, const std::string& path, const char* kin
   }
 }
 
+// Text of the file as an error message shows it: at most 40 characters.
+std::string Shown(const char* b, const char* e) {
+  return e - b <= 40 ? std::string(b, e) : std::string(b, b + 37) + "...";
+}
+std::string Shown(const std::string& s) { return Shown(s.data(), s.data() + s.size()); }
+
 // Splits [begin, end) at spaces and tabs, stopping at a '#' comment.
 struct Tokens {
   std::vector<std::pair<const char*, const char*>> items;
@@ -134,8 +140,8 @@ std::vector<float> ReadNumbers(const Tokens& t, size_t first, const FileLoc& loc
     float v = 0;
     bool finite = true;
     if (!ParseNumber(t.items[i].first, t.items[i].second, &v, &finite))
-      throw Error(loc, "bad number '" + t[i] + "' in " + what);
-    if (!finite) throw Error(loc, "non-finite number '" + t[i] + "' in " + what);
+      throw Error(loc, "bad number '" + Shown(t[i]) + "' in " + what);
+    if (!finite) throw Error(loc, "non-finite number '" + Shown(t[i]) + "' in " + what);
     values.push_back(v);
   }
   return values;
@@ -159,16 +165,16 @@ int64_t CheckIndex(const char* b, const char* e, int64_t count, const char* what
   const char* p = b;
   bool negative = p < e && *p == '-';
   if (negative || (p < e && *p == '+')) ++p;
-  if (p == e) throw Error(loc(), "bad face vertex '" + std::string(token.first, token.second) + "'");
+  if (p == e) throw Error(loc(), "bad face vertex '" + Shown(token.first, token.second) + "'");
   int64_t value = 0;
   for (; p < e; ++p) {
     if (!std::isdigit(static_cast<unsigned char>(*p)))
-      throw Error(loc(), "bad face vertex '" + std::string(token.first, token.second) + "'");
+      throw Error(loc(), "bad face vertex '" + Shown(token.first, token.second) + "'");
     value = std::min<int64_t>(value * 10 + (*p - '0'), int64_t(1) << 40);
   }
   if (value == 0) throw Error(loc(), std::string(what) + " 0 is invalid (OBJ indices start at 1)");
   if (value > count)
-    throw Error(loc(), std::string(what) + " " + std::string(b, e) + " out of range (" + std::to_string(count) + " " +
+    throw Error(loc(), std::string(what) + " " + Shown(b, e) + " out of range (" + std::to_string(count) + " " +
                            elements + ")");
   return negative ? count + 1 - value : value;
 }
@@ -227,7 +233,7 @@ ObjScan ScanObj(const std::string& text, const std::string& path) {
       for (size_t i = 1; i < t.size(); ++i) {
         const char* cb = t.items[i].first;
         const char* ce = t.items[i].second;
-        if (std::count(cb, ce, '/') > 2) throw Error(loc(), "bad face vertex '" + t[i] + "'");
+        if (std::count(cb, ce, '/') > 2) throw Error(loc(), "bad face vertex '" + Shown(t[i]) + "'");
         const char* s1 = std::find(cb, ce, '/');
         int64_t index = CheckIndex(cb, s1, v, "face index", "vertices", path, line.number, t.items[i]);
         if (i <= 3) first[i - 1] = index;
@@ -427,8 +433,8 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
     FileLoc where{file.path, p.line};
     if (p.key == "type") {
       if (p.values.size() != 1 || !ParseMaterialType(p.values[0], &m.type))
-        throw Error(where,
-                    label + "unknown material type '" + p.values[0] + "' (lambert, glossy, mirror, glass or woven)");
+        throw Error(where, label + "unknown material type '" + Shown(p.values[0]) +
+                               "' (lambert, glossy, mirror, glass or woven)");
       if (m.type == MaterialType::kWoven) {
         Material voile = DefaultVoile();
         m.roughness = voile.roughness;
@@ -441,7 +447,7 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
       float v = 0;
       bool finite = true;
       if (!ParseNumber(s.data(), s.data() + s.size(), &v, &finite) || !finite)
-        throw Error(where, label + "bad number '" + s + "' in sheer_" + p.key);
+        throw Error(where, label + "bad number '" + Shown(s) + "' in sheer_" + p.key);
       values.push_back(v);
     }
     std::string problem = SetMaterialParameter(&m, p.key, values);

@@ -350,6 +350,9 @@ TEST(ObjErrors, BadFaceCorners) {
   EXPECT_TRUE(Contains(ObjError("c1.obj", std::string(kSquare) + "f 1 2 x\n"), "c1.obj:5: bad face vertex 'x'"));
   EXPECT_TRUE(Contains(ObjError("c2.obj", std::string(kSquare) + "f 1 2 3/1/1/1\n"), "c2.obj:5: bad face vertex"));
   EXPECT_TRUE(Contains(ObjError("c3.obj", std::string(kSquare) + "f 1 2 1.5\n"), "c3.obj:5: bad face vertex '1.5'"));
+  std::string long_message = ObjError("long.obj", std::string(kSquare) + "f 1 2 " + std::string(100000, 'x') + "\n");
+  EXPECT_TRUE(Contains(long_message, "long.obj:5: bad face vertex 'xxx"));
+  EXPECT_LT(long_message.size(), 200u) << "one short line, not the whole token";
 }
 
 TEST(ObjErrors, MtlValueOutOfRangeNamesTheMtlLine) {
