@@ -133,6 +133,8 @@ struct EdgeColour {
 };
 
 constexpr int kMaxColours = 16;
+// Constraints of a colour row one thread solves in turn.
+constexpr int kChunk = 16;
 
 // The graph colouring of the grid's constraints: stretch (structural edges) along the rod and down
 // the curtain, 2 colours each; shear (both cell diagonals), 2 colours each; bending as distance
@@ -194,32 +196,43 @@ void Predict(const ClothConfig g, Vec3* x, Vec3* x_prev, Vec3* v, const Vec3* fo
 }
 
 // XPBD distance constraints of one colour, one iteration from lambda = 0 (small steps).
+// Two free particles of equal mass: the common case, with k = w / (2 w + alpha / h^2).
+SHEER_CPU_GPU inline void SolveFreeDistance(Vec3* x, int a, int b, float rest, float k) {
+  Vec3 pa = x[a], pb = x[b], d = pa - pb;
+  float l2 = LengthSquared(d);
+  if (l2 < 1e-18f) return;
+  float l = sqrtf(l2), s = k * (rest - l) / l;
+  x[a] = pa + d * s;
+  x[b] = pb - d * s;
+}
+
 template <class B>
 void SolveDistanceColour(const ClothConfig g, Vec3* x, const EdgeColour e, float alpha_tilde) {
-  ParallelFor<B>("cloth.distance", int64_t(e.nc) * e.nr, [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t k = uint32_t(i), row = e.by_nc.Quotient(k);
-    int c = e.c0 + e.c_step * int(k - row * uint32_t(e.nc)), r = e.r0 + e.r_step * int(row);
-    int a = g.Index(c, r), b = g.Index(c + e.dc, r + e.dr);
-    Vec3 pa = x[a], pb = x[b], d = pa - pb;
-    float l2 = LengthSquared(d);
-    if (l2 < 1e-18f) return;
-    float l = sqrtf(l2);
+  float k = g.inverse_mass / (2 * g.inverse_mass + alpha_tilde), rest = e.rest;
+  int chunks = (e.nc + kChunk - 1) / kChunk;
+  ParallelFor<B>("cloth.distance", int64_t(chunks) * e.nr, [=] SHEER_CPU_GPU(int64_t i) {
+    int row = int(i / chunks), chunk = int(i - int64_t(row) * chunks);
+    int r = e.r0 + e.r_step * row;
+    int first = chunk * kChunk, last = first + kChunk < e.nc ? first + kChunk : e.nc;
+    int a = g.Index(e.c0 + e.c_step * first, r), offset = e.dc + e.dr * g.nx;
     if (r > 0) {
-      // Two free particles of equal mass
-      float s = g.inverse_mass * (e.rest - l) / (l * (2 * g.inverse_mass + alpha_tilde));
-      x[a] = pa + d * s;
-      x[b] = pb - d * s;
+      for (int j = first; j < last; ++j, a += e.c_step) SolveFreeDistance(x, a, a + offset, rest, k);
       return;
     }
-    // Sliding rings may bunch up along the rod: their edges resist stretching only
-    if (e.dr == 0 && g.sliding_rings && l < e.rest) return;
-    Vec3 n = d / l;
-    Vec3 wa = InverseMass(g, r) * n, wb = InverseMass(g, r + e.dr) * n;
-    float w = Dot(wa, n) + Dot(wb, n) + alpha_tilde;
-    if (w <= 0) return;
-    float dlambda = (e.rest - l) / w;
-    x[a] = pa + wa * dlambda;
-    x[b] = pb - wb * dlambda;
+    for (int j = first; j < last; ++j, a += e.c_step) {
+      int b = a + offset;
+      Vec3 pa = x[a], pb = x[b], d = pa - pb;
+      float l = Length(d);
+      // Sliding rings may bunch up along the rod: their edges resist stretching only
+      if (l < 1e-9f || (e.dr == 0 && g.sliding_rings && l < rest)) continue;
+      Vec3 n = d / l;
+      Vec3 wa = InverseMass(g, r) * n, wb = InverseMass(g, r + e.dr) * n;
+      float w = Dot(wa, n) + Dot(wb, n) + alpha_tilde;
+      if (w <= 0) continue;
+      float dlambda = (rest - l) / w;
+      x[a] = pa + wa * dlambda;
+      x[b] = pb - wb * dlambda;
+    }
   });
 }
 

@@ -184,6 +184,7 @@ TEST(Cloth, BitIdenticalForOneAndTwoThreads) {
   sphere.radius = 0.3f;
   scene.colliders = {sphere};
   std::vector<Vec3> results[2];
+  int before = ThreadCount();
   for (int threads : {1, 2}) {
     SetThreadCount(threads);
     Cloth cloth;
@@ -191,7 +192,7 @@ TEST(Cloth, BitIdenticalForOneAndTwoThreads) {
     cloth.Step(1.0f);
     results[threads - 1] = cloth.Positions();
   }
-  SetThreadCount(0);
+  SetThreadCount(before);
   ASSERT_EQ(results[0].size(), results[1].size());
   for (size_t i = 0; i < results[0].size(); ++i) ASSERT_EQ(results[0][i], results[1][i]) << "particle " << i;
 }
