@@ -68,7 +68,7 @@ int KeyCode(const std::string& name) {
 constexpr float kPanelWidth = 340.0f;
 
 std::string g_glfw_error;
-void OnGlfwError(int code, const char* message) { g_glfw_error = std::to_string(code) + ": " + message; }
+void OnGlfwError(int, const char* message) { g_glfw_error = message; }
 
 using Clock = std::chrono::steady_clock;
 double MillisecondsSince(Clock::time_point start) {
@@ -427,14 +427,14 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
   glfwSetErrorCallback(OnGlfwError);
   GlfwSession glfw;
   if (!glfwInit())
-    throw Error("sheer view: cannot open a display (" + g_glfw_error +
+    throw Error("view: cannot open a display (" + g_glfw_error +
                 "); on a machine without one run it under `xvfb-run -a sheer view`");
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfw.window = glfwCreateWindow(options.window_width, options.window_height, "Sheer", nullptr, nullptr);
-  if (!glfw.window) throw Error("sheer view: cannot create an OpenGL 3.3 core window (" + g_glfw_error + ")");
+  if (!glfw.window) throw Error("view: cannot create an OpenGL 3.3 core window (" + g_glfw_error + ")");
   glfwMakeContextCurrent(glfw.window);
   glfwSwapInterval(0);
   glfwSetWindowUserPointer(glfw.window, s);
