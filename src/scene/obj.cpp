@@ -77,6 +77,12 @@ void CheckText(const std::string& text, const std::string& path, const char* kin
   }
 }
 
+std::string Format(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 // Text of the file as an error message shows it: at most 40 characters.
 std::string Shown(const char* b, const char* e) {
   return e - b <= 40 ? std::string(b, e) : std::string(b, b + 37) + "...";
@@ -411,10 +417,10 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
   if (!(mtl.dissolve >= 0 && mtl.dissolve <= 1)) {
     const char* key = has("d") ? "d" : "Tr";
     throw Error(loc(key),
-                label + key + " must be in [0, 1], got " + std::to_string(has("d") ? mtl.dissolve : 1 - mtl.dissolve));
+                label + key + " must be in [0, 1], got " + Format(has("d") ? mtl.dissolve : 1 - mtl.dissolve));
   }
   if (has("Ns") && !(mtl.shininess >= 0))
-    throw Error(loc("Ns"), label + "Ns must be >= 0, got " + std::to_string(mtl.shininess));
+    throw Error(loc("Ns"), label + "Ns must be >= 0, got " + Format(mtl.shininess));
   bool has_ks = MaxComponent(ks) > 0;
   bool has_tf = MaxComponent(Vec3(mtl.transmittance[0], mtl.transmittance[1], mtl.transmittance[2])) > 0;
   if (mtl.illum == 3 || mtl.illum == 5) {
@@ -429,6 +435,11 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
   }
 
   // sheer_ keys, in file order
+  auto set_by_sheer = [&](const char* key) {
+    for (const MtlInfo::Parameter& p : info.sheer)
+      if (p.key == key) return true;
+    return false;
+  };
   for (const MtlInfo::Parameter& p : info.sheer) {
     FileLoc where{file.path, p.line};
     if (p.key == "type") {
@@ -437,8 +448,8 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
                                "' (lambert, glossy, mirror, glass or woven)");
       if (m.type == MaterialType::kWoven) {
         Material voile = DefaultVoile();
-        m.roughness = voile.roughness;
-        m.ior = voile.ior;
+        if (!set_by_sheer("roughness")) m.roughness = voile.roughness;
+        if (!set_by_sheer("ior")) m.ior = voile.ior;
       }
       continue;
     }
@@ -455,18 +466,12 @@ Material ConvertMaterial(const tinyobj::material_t& mtl, const MtlFile& file) {
   }
 
   // Ns and Ni where the type uses them, unless a sheer_ key set them
-  auto set_by_sheer = [&](const char* key) {
-    for (const MtlInfo::Parameter& p : info.sheer)
-      if (p.key == key) return true;
-    return false;
-  };
   bool rough = m.type == MaterialType::kGlossy || m.type == MaterialType::kWoven;
   if (rough && has("Ns") && !set_by_sheer("roughness"))
     m.roughness = Clamp(std::pow(2.0f / (float(mtl.shininess) + 2.0f), 0.25f), 0.02f, 1.0f);
   bool refractive = m.type == MaterialType::kGlass || m.type == MaterialType::kWoven;
   if (refractive && has("Ni") && !set_by_sheer("ior")) {
-    if (!(mtl.ior >= 1 && mtl.ior <= 3))
-      throw Error(loc("Ni"), label + "Ni must be in [1, 3], got " + std::to_string(mtl.ior));
+    if (!(mtl.ior >= 1 && mtl.ior <= 3)) throw Error(loc("Ni"), label + "Ni must be in [1, 3], got " + Format(mtl.ior));
     m.ior = mtl.ior;
   }
 
