@@ -91,6 +91,7 @@ class ClothSimulation {
   ClothConfig config_;
   Vector<Vec3> x_, x_prev_, v_;
   Vector<Vec3> triangle_force_;  // aerodynamic force per triangle, a third for each vertex
+  Vector<Vec3> particle_force_;  // gravity plus the adjacent triangles' share, per particle
   Vector<float> air_speed_;      // wind speed per column of cells this step
   mutable Vector<Vec3> vertex_normal_;
   Vector<Collider> colliders_;

@@ -178,24 +178,31 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
   });
 }
 
-// Gravity and the aerodynamic forces of the adjacent triangles move the particles (explicit).
+// Each particle's external force: gravity plus a third of each adjacent triangle's force.
+template <class B>
+void GatherForces(const ClothConfig g, const Vec3* triangle_force, Vec3* force) {
+  ParallelFor<B>("cloth.gather", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+    int c, r, tris[6];
+    g.Particle(i, &c, &r);
+    int n = AdjacentTriangles(g, c, r, tris);
+    Vec3 f = g.gravity * g.particle_mass;
+    for (int j = 0; j < n; ++j) f += triangle_force[tris[j]];
+    force[i] = f;
+  });
+}
+
+// The external forces move the particles (explicit).
 template <class B>
 void Predict(const ClothConfig g, Vec3* x, Vec3* x_prev, Vec3* v, const Vec3* force, float h) {
   ParallelFor<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-    int c, r;
-    g.Particle(i, &c, &r);
-    int tris[6];
-    int n = AdjacentTriangles(g, c, r, tris);
-    Vec3 f = g.gravity * g.particle_mass;
-    for (int j = 0; j < n; ++j) f += force[tris[j]];
-    Vec3 vel = v[i] + InverseMass(g, r) * f * h;
+    int r = int(g.by_nx.Quotient(uint32_t(i)));
+    Vec3 vel = v[i] + InverseMass(g, r) * force[i] * h;
     x_prev[i] = x[i];
     x[i] = x[i] + vel * h;
     v[i] = vel;
   });
 }
 
-// XPBD distance constraints of one colour, one iteration from lambda = 0 (small steps).
 // Two free particles of equal mass: the common case, with k = w / (2 w + alpha / h^2).
 SHEER_CPU_GPU inline void SolveFreeDistance(Vec3* x, int a, int b, float rest, float k) {
   Vec3 pa = x[a], pb = x[b], d = pa - pb;
@@ -401,6 +408,7 @@ void ClothSimulation<B>::Init(const Scene& scene) {
   x_prev_ = rest;
   v_.assign(rest.size(), Vec3(0.0f));
   triangle_force_.assign(TriangleCount(), Vec3(0.0f));
+  particle_force_.assign(rest.size(), Vec3(0.0f));
   air_speed_.assign(g.nx - 1, 0.0f);
   vertex_normal_.assign(rest.size(), Vec3(0, 0, 1));
   colliders_ = scene.colliders;
@@ -425,12 +433,16 @@ void ClothSimulation<B>::Advance() {
   float stretch_alpha = g.stretch_compliance / (h * h), bend_alpha = g.bend_compliance / (h * h);
   cloth::EdgeColour colours[cloth::kMaxColours];
   int colour_count = cloth::EdgeColours(g, colours);
-  Vec3 *x = Data(x_), *x_prev = Data(x_prev_), *v = Data(v_), *force = Data(triangle_force_);
+  Vec3 *x = Data(x_), *x_prev = Data(x_prev_), *v = Data(v_), *triangle_force = Data(triangle_force_);
+  Vec3* force = Data(particle_force_);
   float* air_speed = Data(air_speed_);
   const Collider* colliders = Data(colliders_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
   for (int s = 0; s < g.substeps; ++s) {
-    if (s % kAerodynamicsInterval == 0) cloth::AerodynamicForces<B>(g, x, v, air_speed, force);
+    if (s % kAerodynamicsInterval == 0) {
+      cloth::AerodynamicForces<B>(g, x, v, air_speed, triangle_force);
+      cloth::GatherForces<B>(g, triangle_force, force);
+    }
     cloth::Predict<B>(g, x, x_prev, v, force, h);
     for (int k = 0; k < colour_count; ++k)
       cloth::SolveDistanceColour<B>(g, x, colours[k], colours[k].bend ? bend_alpha : stretch_alpha);

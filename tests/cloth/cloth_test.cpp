@@ -255,6 +255,21 @@ TEST(Cloth, WrittenNormalsAreUnitAndFaceWithTheirTriangles) {
   }
 }
 
+TEST(Cloth, SmallestGridSimulatesAndWritesItsTwoTriangles) {
+  Scene scene = CurtainScene(2, 2, 3.0f);
+  scene.curtain.sliding_rings = true;
+  Cloth cloth;
+  cloth.Init(scene);
+  cloth.Step(1.0f);
+  for (Vec3 p : cloth.Positions()) EXPECT_TRUE(IsFinite(p));
+  TriangleBuffers<CpuBackend> tris;
+  for (auto* v : {&tris.p0, &tris.p1, &tris.p2, &tris.n0, &tris.n1, &tris.n2}) v->assign(2, Vec3(0.0f));
+  tris.material.assign(2, 0);
+  ASSERT_EQ(cloth.TriangleCount(), 2u);
+  cloth.WriteTriangles(&tris, 0, 1);
+  for (size_t t = 0; t < 2; ++t) EXPECT_NEAR(Length(tris.n0[t]), 1.0f, 1e-5f);
+}
+
 TEST(Cloth, RejectsNonsenseParameters) {
   struct Case {
     const char* expect;
