@@ -376,7 +376,7 @@ const char* ViewerKeyHelp() {
          "left drag     turn the camera (arrow keys: turn in steps)\n"
          "right click   pick a pixel: the nodes its ray visits turn orange\n"
          "P             pause/resume the cloth\n"
-         "+ / -         wind stronger/weaker\n"
+         "+ / -         wind stronger/weaker (the curtain restarts from rest)\n"
          "[ / ]         trace depth down/up\n"
          "B             switch backend (cpu/cuda)\n"
          "K             show/hide the kd-tree view\n"
@@ -461,9 +461,14 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
   while (!glfwWindowShouldClose(glfw.window) && !s->quit) {
     Clock::time_point frame_start = Clock::now();
     glfwPollEvents();
-    if (!s->paused) s->source->Step(dt);
     int width, height;
     glfwGetFramebufferSize(glfw.window, &width, &height);
+    // Minimised: nothing to draw, the cloth waits
+    if (width <= 0 || height <= 0) {
+      glfwWaitEventsTimeout(0.1);
+      continue;
+    }
+    if (!s->paused) s->source->Step(dt);
     int window_width, window_height;
     glfwGetWindowSize(glfw.window, &window_width, &window_height);
     int panel_width = s->panel ? int(kPanelWidth * width / std::max(1, window_width)) : 0;
