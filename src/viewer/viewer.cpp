@@ -458,6 +458,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
 
   const float dt = 1.0f / std::max(1.0f, scene.animation.fps);
   int frame = 0;
+  double total_ms = 0;
   while (!glfwWindowShouldClose(glfw.window) && !s->quit) {
     Clock::time_point frame_start = Clock::now();
     glfwPollEvents();
@@ -513,9 +514,13 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
     }
     glfwSwapBuffers(glfw.window);
     double ms = MillisecondsSince(frame_start);
+    total_ms += ms;
     s->fps = s->fps == 0 ? 1000.0 / ms : 0.8 * s->fps + 0.2 * 1000.0 / ms;
     if (done) break;
   }
+  if (frame > 0)
+    std::printf("sheer view: %d frames, %.1f ms per frame (%.2f fps) on the %s backend\n", frame, total_ms / frame,
+                1000.0 * frame / total_ms, BackendName(s->source->Backend()));
   return 0;
 }
 
