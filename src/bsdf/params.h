@@ -9,7 +9,7 @@
 // | color            | 1 or 3      | [0, 1]     | albedo, reflectance, glass tint or yarn colour        |
 // | specular         | 1 or 3      | [0, 1]     | glossy: GGX reflection weight                         |
 // | roughness        | 1           | [0.02, 1]  | GGX roughness r (alpha = r^2)                         |
-// | ior              | 1           | [1, 3]     | refractive index n2 (n1 = 1)                          |
+// | ior              | 1           | [1, 3]     | refractive index n2 (n1 = 1); woven clamps to [1.05,3]|
 // | emission         | 1 or 3      | >= 0       | emitted radiance                                      |
 // | warp_cover       | 1           | [0, 1)     | woven: d_w = warp yarn density x yarn width           |
 // | weft_cover       | 1           | [0, 1)     | woven: d_f = weft yarn density x yarn width           |

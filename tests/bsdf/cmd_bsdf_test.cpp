@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "test_support.h"
 
@@ -30,8 +31,12 @@ TEST(BsdfCommand, BadParameterIsOneClearLine) {
 TEST(BsdfCommand, FurnaceOfWhiteLambertIsOne) {
   auto r = test::RunSheer("bsdf furnace --param type=lambert --param color=1 --samples 2000 --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("\"theta\": 89"), std::string::npos);
-  EXPECT_EQ(r.output.find("\"total\": [\n        0.9"), std::string::npos) << "white Lambert returns all light";
+  nlohmann::json out = nlohmann::json::parse(r.output);
+  ASSERT_EQ(out["albedo"].size(), 90u) << "incident angles 0..89 degrees";
+  for (const auto& row : out["albedo"]) {
+    EXPECT_NEAR(row["total"][0].get<double>(), 1.0, 1e-3) << "theta " << row["theta"];
+    EXPECT_EQ(row["transmitted"][0].get<double>(), 0.0);
+  }
 }
 
 TEST(BsdfCommand, PlotWritesPngs) {
