@@ -1,0 +1,311 @@
+// The tracer's kernels, written once for every backend; tracer.cpp and render.cu instantiate them.
+#pragma once
+
+#include <thrust/copy.h>
+#include <thrust/count.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "base/compact.h"
+#include "bsdf/bsdf.h"
+#include "render/tracer.h"
+
+namespace sheer {
+
+// A hit turned into a shading point: position, geometric normal (for ray offsets) and the
+// shading frame of the interpolated vertex normal. The geometric normal is turned to the side of
+// the shading normal, so the frame's +z side is the side the surface's normals name (the outside
+// of glass); two-sided materials handle wo.z < 0 inside the BSDF.
+struct SurfacePoint {
+  Vec3 p;
+  Vec3 ng;
+  Frame frame;
+  uint32_t material = 0;
+};
+
+SHEER_CPU_GPU inline SurfacePoint MakeSurfacePoint(const TriangleView& tris, const Hit& hit) {
+  uint32_t i = hit.tri;
+  float w = 1 - hit.u - hit.v;
+  SurfacePoint sp;
+  sp.p = tris.p0[i] * w + tris.p1[i] * hit.u + tris.p2[i] * hit.v;
+  Vec3 ng = Cross(tris.p1[i] - tris.p0[i], tris.p2[i] - tris.p0[i]);
+  float ng_length = Length(ng);
+  ng = ng_length > 0 ? ng / ng_length : Vec3(0, 0, 1);
+  Vec3 ns = tris.n0[i] * w + tris.n1[i] * hit.u + tris.n2[i] * hit.v;
+  float ns_length = Length(ns);
+  ns = ns_length > 0 && IsFinite(ns_length) ? ns / ns_length : ng;
+  sp.ng = Dot(ng, ns) < 0 ? -ng : ng;
+  sp.frame = Frame::FromZ(ns);
+  sp.material = tris.material[i];
+  return sp;
+}
+
+// Background radiance of a ray that leaves the scene: a dark sky, brighter toward the horizon.
+SHEER_CPU_GPU inline Vec3 Sky(const ShadingScene& scene, Vec3 d) {
+  return Lerp(Clamp(d.y, 0.0f, 1.0f), scene.sky_horizon, scene.sky_zenith);
+}
+
+// What a shadow ray keeps crossing one surface: the material's transmittance along the ray.
+struct ShadowSurfaces {
+  TriangleView tris;
+  const Material* materials;
+  Vec3 dir;
+  SHEER_CPU_GPU Vec3 operator()(const Hit& hit) const {
+    SurfacePoint sp = MakeSurfacePoint(tris, hit);
+    return ShadowTransmittance(materials[sp.material], sp.frame.ToLocal(dir));
+  }
+};
+
+// Whitted local illumination of one hit seen along d: emission, ambient, and every point light
+// through the transmittance of the surfaces between (coloured, partial shadows).
+SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris, Vec3 d,
+                                   const Hit& hit) {
+  SurfacePoint sp = MakeSurfacePoint(tris, hit);
+  const Material& m = scene.materials[sp.material];
+  Vec3 wo = sp.frame.ToLocal(-d);
+  Vec3 L = m.emission + AmbientReflectance(m) * scene.ambient;
+  for (uint32_t k = 0; k < scene.light_count; ++k) {
+    const PointLight& light = scene.lights[k];
+    Vec3 to_light = light.position - sp.p;
+    float dist2 = LengthSquared(to_light);
+    if (!(dist2 > 0)) continue;
+    Vec3 wi_world = to_light / sqrtf(dist2);
+    Vec3 wi = sp.frame.ToLocal(wi_world);
+    Vec3 f = EvalBsdf(m, wo, wi);
+    if (!(MaxComponent(f) > 0)) continue;
+    Vec3 o = OffsetRayOrigin(sp.p, sp.ng, wi_world);
+    Vec3 tr = Transmittance(tree, tris, Ray{o, wi_world}, Length(light.position - o),
+                            ShadowSurfaces{tris, scene.materials, wi_world});
+    L += f * fabsf(wi.z) * light.intensity * tr / dist2;
+  }
+  return L;
+}
+
+// Step 1: one pinhole camera ray per pixel of the tile, path weight 1.
+template <class B>
+void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t first_pixel, uint32_t count, Vec3* origin,
+                        Vec3* direction, Vec3* weight, uint32_t* pixel) {
+  Vec3 forward = Normalize(camera.target - camera.position);
+  Vec3 right = Normalize(Cross(forward, camera.up));
+  Vec3 up = Cross(right, forward);
+  float tan_half = tanf(0.5f * camera.fov_y * kPi / 180.0f);
+  float aspect = float(width) / float(height);
+  Vec3 eye = camera.position;
+  ParallelFor<B>("tracer.camera_rays", count, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t p = first_pixel + uint32_t(i);
+    float sx = (2 * (float(p % uint32_t(width)) + 0.5f) / float(width) - 1) * aspect * tan_half;
+    float sy = (1 - 2 * (float(p / uint32_t(width)) + 0.5f) / float(height)) * tan_half;
+    origin[i] = eye;
+    direction[i] = Normalize(forward + right * sx + up * sy);
+    weight[i] = Vec3(1.0f);
+    pixel[i] = p;
+  });
+}
+
+// Step 2: the closest hit of every ray of a level.
+template <class B>
+void TraceLevel(const KdTreeView& tree, const TriangleView& tris, uint32_t begin, uint32_t end, const Vec3* origin,
+                const Vec3* direction, Hit* hit) {
+  ParallelFor<B>("tracer.trace", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t r = begin + uint32_t(i);
+    Hit h;
+    IntersectClosest(tree, tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
+    hit[r] = h;
+  });
+}
+
+// The reflection (lobe 0) or transmission (lobe 1) ray a hit spawns; weight 0 where absent.
+SHEER_CPU_GPU inline Ray SpawnedRay(const ShadingScene& scene, const TriangleView& tris, Vec3 d, const Hit& hit,
+                                    int lobe, Vec3* lobe_weight) {
+  SurfacePoint sp = MakeSurfacePoint(tris, hit);
+  SpecularLobes lobes = Specular(scene.materials[sp.material], sp.frame.ToLocal(-d));
+  Vec3 dir = sp.frame.ToWorld(lobe == 0 ? lobes.reflect_dir : lobes.transmit_dir);
+  *lobe_weight = lobe == 0 ? lobes.reflect_weight : lobes.transmit_weight;
+  return Ray{OffsetRayOrigin(sp.p, sp.ng, dir), dir};
+}
+
+// Steps 3 and 4: flags the reflection and transmission rays worth tracing, two candidates per ray.
+template <class B>
+void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t end,
+                float min_path_weight, const Vec3* direction, const Vec3* weight, const Hit* hit, uint32_t* flags) {
+  ParallelFor<B>("tracer.flag_spawns", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t r = begin + uint32_t(i);
+    for (int lobe = 0; lobe < 2; ++lobe) {
+      bool keep = false;
+      if (hit[r].tri != kNoTriangle) {
+        Vec3 lobe_weight;
+        Ray ray = SpawnedRay(scene, tris, direction[r], hit[r], lobe, &lobe_weight);
+        keep = MaxComponent(weight[r] * lobe_weight) >= min_path_weight && IsFinite(ray.d);
+      }
+      flags[2 * i + lobe] = keep ? 1u : 0u;
+    }
+  });
+}
+
+// Writes the compacted spawned rays as the next level, in parent order (so pixels stay sorted).
+template <class B>
+void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t next, uint32_t count,
+                 const uint32_t* candidate, Vec3* origin, Vec3* direction, Vec3* weight, uint32_t* pixel,
+                 const Hit* hit) {
+  ParallelFor<B>("tracer.write_spawns", count, [=] SHEER_CPU_GPU(int64_t j) {
+    uint32_t parent = begin + candidate[j] / 2;
+    Vec3 lobe_weight;
+    Ray ray = SpawnedRay(scene, tris, direction[parent], hit[parent], int(candidate[j] % 2), &lobe_weight);
+    uint32_t r = next + uint32_t(j);
+    origin[r] = ray.o;
+    direction[r] = ray.d;
+    weight[r] = weight[parent] * lobe_weight;
+    pixel[r] = pixel[parent];
+  });
+}
+
+// Step 5: the radiance every ray of the tile brings back, times its path weight.
+template <class B>
+void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris, uint32_t count,
+               const Vec3* direction, const Vec3* weight, const Hit* hit, Vec3* radiance) {
+  ParallelFor<B>("tracer.shade", count, [=] SHEER_CPU_GPU(int64_t r) {
+    Vec3 L = hit[r].tri == kNoTriangle ? Sky(scene, direction[r]) : ShadeHit(scene, tree, tris, direction[r], hit[r]);
+    radiance[r] = weight[r] * L;
+  });
+}
+
+// Step 6 for a level above 0: its rays are sorted by pixel, so each pixel's rays form one run;
+// the runs are summed in order and added to the pixel (deterministic, no atomics).
+template <class B>
+void ResolveLevel(uint32_t begin, uint32_t end, const uint32_t* pixel, const Vec3* radiance, uint32_t* run_flags,
+                  uint32_t* run_offsets, uint32_t* run_start, Vec3* accum) {
+  uint32_t n = end - begin;
+  ParallelFor<B>("tracer.run_heads", n, [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t r = begin + uint32_t(i);
+    run_flags[i] = (i == 0 || pixel[r] != pixel[r - 1]) ? 1u : 0u;
+  });
+  uint32_t runs = CompactIndices<B>(run_flags, n, run_offsets, run_start);
+  ParallelFor<B>("tracer.resolve", runs, [=] SHEER_CPU_GPU(int64_t k) {
+    uint32_t first = begin + run_start[k];
+    uint32_t last = k + 1 < int64_t(runs) ? begin + run_start[k + 1] : end;
+    Vec3 sum;
+    for (uint32_t r = first; r < last; ++r) sum += radiance[r];
+    accum[pixel[first]] += sum;
+  });
+}
+
+// Step 6 for the camera rays: one per pixel, in pixel order.
+template <class B>
+void ResolveCameraLevel(uint32_t first_pixel, uint32_t count, const Vec3* radiance, Vec3* accum) {
+  ParallelFor<B>("tracer.resolve_camera", count,
+                 [=] SHEER_CPU_GPU(int64_t i) { accum[first_pixel + i] = radiance[i]; });
+}
+
+// Scales by the exposure; a pixel that is not finite (a bug upstream) is counted and set to 0.
+template <class B>
+uint32_t Expose(uint32_t pixels, float exposure, Vec3* accum) {
+  uint32_t nonfinite = uint32_t(
+      thrust::count_if(B::Policy(), accum, accum + pixels, [] SHEER_CPU_GPU(const Vec3& v) { return !IsFinite(v); }));
+  ParallelFor<B>("tracer.exposure", pixels, [=] SHEER_CPU_GPU(int64_t i) {
+    Vec3 v = accum[i] * exposure;
+    accum[i] = IsFinite(v) ? Max(v, Vec3(0.0f)) : Vec3(0.0f);
+  });
+  return nonfinite;
+}
+
+template <class B>
+void Tracer<B>::SetScene(const Scene& scene) {
+  materials_ = scene.materials;
+  lights_ = scene.lights;
+  ambient_ = scene.ambient;
+}
+
+template <class B>
+void Tracer<B>::Grow(size_t rays) {
+  if (rays <= origin_.size()) return;
+  size_t n = std::max(rays, origin_.size() + origin_.size() / 2);
+  origin_.resize(n);
+  direction_.resize(n);
+  weight_.resize(n);
+  radiance_.resize(n);
+  pixel_.resize(n);
+  hit_.resize(n);
+}
+
+template <class B>
+void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const Camera& camera,
+                          const TracerSettings& settings, uint32_t first_pixel, uint32_t pixel_count) {
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  ShadingScene scene{Data(materials_), Data(lights_),       uint32_t(lights_.size()),
+                     ambient_,         settings.sky_zenith, settings.sky_horizon};
+
+  // Camera rays, then trace and spawn level by level
+  auto t0 = Clock::now();
+  Grow(pixel_count);
+  GenerateCameraRays<B>(camera, settings.width, settings.height, first_pixel, pixel_count, Data(origin_),
+                        Data(direction_), Data(weight_), Data(pixel_));
+  level_begin_.assign({0u, pixel_count});
+  for (int level = 0;; ++level) {
+    uint32_t begin = level_begin_[level], end = level_begin_[level + 1];
+    TraceLevel<B>(tree, tris, begin, end, Data(origin_), Data(direction_), Data(hit_));
+    if (level >= settings.trace_depth || end == begin) break;
+    uint32_t candidates = 2 * (end - begin);
+    if (spawn_flags_.size() < candidates) {
+      spawn_flags_.resize(candidates);
+      spawn_offsets_.resize(candidates + 1);
+      spawn_index_.resize(candidates);
+    }
+    FlagSpawns<B>(scene, tris, begin, end, settings.min_path_weight, Data(direction_), Data(weight_), Data(hit_),
+                  Data(spawn_flags_));
+    uint32_t spawned = CompactIndices<B>(Data(spawn_flags_), candidates, Data(spawn_offsets_), Data(spawn_index_));
+    if (spawned == 0) break;
+    Grow(size_t(end) + spawned);
+    WriteSpawns<B>(scene, tris, begin, end, spawned, Data(spawn_index_), Data(origin_), Data(direction_), Data(weight_),
+                   Data(pixel_), Data(hit_));
+    level_begin_.push_back(end + spawned);
+  }
+  uint32_t total = level_begin_.back();
+  timings.rays += total;
+  auto t1 = Clock::now();
+
+  // Shade every hit of every level
+  ShadeHits<B>(scene, tree, tris, total, Data(direction_), Data(weight_), Data(hit_), Data(radiance_));
+  auto t2 = Clock::now();
+
+  // Sum the levels into the pixels: level 0 has one ray per pixel, in pixel order
+  Vec3* accum = Data(accum_);
+  const Vec3* radiance = Data(radiance_);
+  ResolveCameraLevel<B>(first_pixel, pixel_count, radiance, accum);
+  if (spawn_flags_.size() < total) {
+    spawn_flags_.resize(total);
+    spawn_offsets_.resize(total + 1);
+    spawn_index_.resize(total);
+  }
+  for (size_t level = 1; level + 1 < level_begin_.size(); ++level)
+    ResolveLevel<B>(level_begin_[level], level_begin_[level + 1], Data(pixel_), radiance, Data(spawn_flags_),
+                    Data(spawn_offsets_), Data(spawn_index_), accum);
+  auto t3 = Clock::now();
+
+  timings.trace_ms += ms(t0, t1);
+  timings.shade_ms += ms(t1, t2);
+  timings.resolve_ms += ms(t2, t3);
+}
+
+template <class B>
+void Tracer<B>::Render(const KdTreeView& tree, const TriangleView& tris, const Camera& camera,
+                       const TracerSettings& settings, Image* out) {
+  timings = TracerTimings{};
+  uint32_t pixels = uint32_t(settings.width) * uint32_t(settings.height);
+  if (accum_.size() != pixels) accum_.resize(pixels);
+  uint32_t tile = std::max(1u, settings.tile_pixels);
+  for (uint32_t first = 0; first < pixels; first += tile)
+    TraceTile(tree, tris, camera, settings, first, std::min(tile, pixels - first));
+
+  // Exposure, then out to the host image (the PNG writer applies the sRGB clamp)
+  auto t0 = std::chrono::steady_clock::now();
+  timings.nonfinite_pixels = Expose<B>(pixels, settings.exposure, Data(accum_));
+  if (out->width != settings.width || out->height != settings.height) *out = Image(settings.width, settings.height);
+  thrust::copy(accum_.begin(), accum_.end(), out->pixels.begin());
+  timings.resolve_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace sheer

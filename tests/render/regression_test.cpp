@@ -1,0 +1,111 @@
+// Small renders of the default scene and a Cornell box against checked-in references.
+// After an intended change, rewrite the references and look at them before committing:
+//   SHEER_UPDATE_REFERENCES=1 build/tests/test_render --gtest_filter='Regression.*'
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "base/image.h"
+#include "render/frame_loop.h"
+#include "render/renderer.h"
+#include "scene/load.h"
+#include "test_support.h"
+
+namespace sheer {
+namespace {
+
+std::string ReferencePath(const std::string& name) {
+  return std::string(SHEER_SOURCE_DIR) + "/tests/render/references/" + name;
+}
+
+Image RenderStill(Scene scene, int width, int height, float settle) {
+  scene.render.width = width;
+  scene.render.height = height;
+  std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCpu, scene);
+  if (settle > 0) renderer->Step(settle);
+  Image image;
+  renderer->Render(scene.camera, &image);
+  EXPECT_EQ(renderer->Timings().nonfinite_pixels, 0u);
+  for (const Vec3& p : image.pixels) EXPECT_TRUE(IsFinite(p));
+  return image;
+}
+
+// Mean difference under 1/255 and 99 % of the pixels within 4/255, in sRGB.
+void ExpectMatchesReference(const Image& image, const std::string& name) {
+  std::string path = ReferencePath(name);
+  if (const char* update = std::getenv("SHEER_UPDATE_REFERENCES"); update && *update) {
+    WritePng(path, image);
+    GTEST_SKIP() << "wrote " << path;
+  }
+  ASSERT_TRUE(std::filesystem::exists(path)) << path << " is missing; run with SHEER_UPDATE_REFERENCES=1";
+  Image reference = ReadPng(path);
+  ASSERT_EQ(reference.width, image.width);
+  ASSERT_EQ(reference.height, image.height);
+  ImageDifference d = CompareSrgb(image, reference);
+  EXPECT_LT(d.mean_abs, 1.0 / 255) << name;
+  EXPECT_LT(d.fraction_over, 0.01) << name;
+}
+
+TEST(Regression, DefaultScene) {
+  // The curtain as it is hung, before any simulation, so tuning the cloth leaves this image alone
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  Image image = RenderStill(scene, 64, 48, 0);
+  ExpectMatchesReference(image, "default_64x48.png");
+}
+
+TEST(Regression, DefaultSceneIsLitThroughTheWindow) {
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  ASSERT_GE(scene.lights.size(), 1u);
+  // The first light is the one outside; without it only the dim lamp and ambient light are left
+  Scene dark = scene;
+  dark.lights.erase(dark.lights.begin());
+  Image lit = RenderStill(scene, 64, 48, 0);
+  Image unlit = RenderStill(dark, 64, 48, 0);
+  double lit_sum = 0, unlit_sum = 0, curtain_lit = 0, curtain_unlit = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      lit_sum += Average(lit.At(x, y));
+      unlit_sum += Average(unlit.At(x, y));
+    }
+  // The curtain in front of the window (the middle of the view) glows with the light behind it
+  for (int y = 16; y < 24; ++y)
+    for (int x = 28; x < 36; ++x) {
+      curtain_lit += Average(lit.At(x, y));
+      curtain_unlit += Average(unlit.At(x, y));
+    }
+  EXPECT_GT(lit_sum, 2 * unlit_sum);
+  EXPECT_GT(curtain_lit, 5 * curtain_unlit);
+}
+
+TEST(Regression, CornellBoxWithMirrors) {
+  SHEER_REQUIRE_MODEL(path, "cornell-box/CornellBox-Mirror.obj");
+  Image image = RenderStill(LoadScene(path), 64, 64, 0);
+  ExpectMatchesReference(image, "cornell_mirror_64.png");
+}
+
+}  // namespace
+}  // namespace sheer
+
+namespace sheer {
+namespace {
+
+TEST(FrameLoop, TilesDoNotChangeTheImage) {
+  // The queues hold a tile of pixels at a time; any tile size gives the same picture.
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  scene.render.width = 40;
+  scene.render.height = 30;
+  FrameLoop<CpuBackend> loop;
+  loop.Init(scene, scene.render);
+  loop.Step(1.0f / 30);
+  Image whole, tiled;
+  loop.Render(scene.camera, &whole);
+  EXPECT_GT(loop.timings.rays, uint64_t(40 * 30)) << "the scene's glass, mirror and curtain spawn secondary rays";
+  loop.settings.tile_pixels = 97;
+  loop.Render(scene.camera, &tiled);
+  ASSERT_EQ(whole.pixels.size(), tiled.pixels.size());
+  for (size_t i = 0; i < whole.pixels.size(); ++i) ASSERT_EQ(whole.pixels[i], tiled.pixels[i]) << "pixel " << i;
+}
+
+}  // namespace
+}  // namespace sheer
