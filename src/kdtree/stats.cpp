@@ -1,5 +1,4 @@
 #include <string>
-#include <vector>
 
 #include "base/error.h"
 #include "kdtree/kdtree.h"
@@ -15,13 +14,15 @@ KdTreeShape AnalyzeKdTree(const KdNode* nodes, uint32_t node_count, uint32_t ind
     uint32_t node, depth;
     Aabb cell;
   };
-  std::vector<Item> stack;
-  stack.push_back({0, 0, bounds});
+  // A fixed stack (depth first holds at most depth + 1 entries): no allocation per build
+  constexpr int kStackSize = 2 * kMaxTreeDepth + 8;
+  Item stack[kStackSize];
+  int sp = 0;
+  stack[sp++] = {0, 0, bounds};
   // Depth first, left child first: a preorder layout visits the nodes in index order
   uint32_t expected = 0;
-  while (!stack.empty()) {
-    Item it = stack.back();
-    stack.pop_back();
+  while (sp > 0) {
+    Item it = stack[--sp];
     if (it.node != expected)
       throw Error("kd-tree node " + std::to_string(it.node) + " is out of preorder (expected " +
                   std::to_string(expected) + ")");
@@ -45,8 +46,9 @@ KdTreeShape AnalyzeKdTree(const KdNode* nodes, uint32_t node_count, uint32_t ind
     Aabb below = it.cell, above = it.cell;
     below.hi[n.Axis()] = n.Split();
     above.lo[n.Axis()] = n.Split();
-    stack.push_back({right, it.depth + 1, above});
-    stack.push_back({it.node + 1, it.depth + 1, below});
+    if (sp + 2 > kStackSize) throw Error("kd-tree is deeper than " + std::to_string(kStackSize - 2) + " levels");
+    stack[sp++] = {right, it.depth + 1, above};
+    stack[sp++] = {it.node + 1, it.depth + 1, below};
   }
   if (expected != node_count)
     throw Error("kd-tree has " + std::to_string(node_count) + " nodes but " + std::to_string(expected) +
