@@ -411,7 +411,8 @@ void ClothSimulation<B>::Init(const Scene& scene) {
   particle_force_.assign(rest.size(), Vec3(0.0f));
   air_speed_.assign(g.nx - 1, 0.0f);
   vertex_normal_.assign(rest.size(), Vec3(0, 0, 1));
-  colliders_ = scene.colliders;
+  colliders_.resize(scene.colliders.size());
+  if (!scene.colliders.empty()) thrust::copy(scene.colliders.begin(), scene.colliders.end(), colliders_.begin());
   pending_ = 0;
   steps_ = 0;
 }
@@ -436,7 +437,7 @@ void ClothSimulation<B>::Advance() {
   Vec3 *x = Data(x_), *x_prev = Data(x_prev_), *v = Data(v_), *triangle_force = Data(triangle_force_);
   Vec3* force = Data(particle_force_);
   float* air_speed = Data(air_speed_);
-  const Collider* colliders = Data(colliders_);
+  const Collider* colliders = colliders_.empty() ? nullptr : Data(colliders_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
   for (int s = 0; s < g.substeps; ++s) {
     if (s % kAerodynamicsInterval == 0) {
