@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
 
 #include "scene_test_util.h"
 
@@ -133,6 +134,7 @@ TEST(Obj, AMillionDegenerateTrianglesLoadQuickly) {
   Scene s = LoadObjScene(path);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::string warnings = testing::internal::GetCapturedStderr();
+  std::filesystem::remove(path);
   RecordProperty("load_seconds", std::to_string(seconds));
   EXPECT_EQ(s.triangles.size(), 1u);
   EXPECT_TRUE(Contains(warnings, "dropped 1000000 degenerate face(s)"));
