@@ -63,7 +63,7 @@ SHEER_CPU_GPU inline Vec3 EvalBsdf(const Material& m, Vec3 wo, Vec3 wi) {
       if (wi.z <= 0) return Vec3(0);
       return m.specular * detail::GgxReflection(wo, wi, detail::GlossyAlpha(m)) + detail::GlossyBase(m) * kInvPi;
     case MaterialType::kWoven:
-      return EvalWovenTerms(m, wo, wi).f;
+      return EvalWoven(m, wo, wi);
     default:
       return Vec3(0);
   }

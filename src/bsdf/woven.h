@@ -40,6 +40,7 @@ SHEER_CPU_GPU inline float Openness(const WovenParams& p, Vec3 w) {
 // Through-yarn transmittance Tb(w) = Tb0^(1/|w.z|) (L_p: light crossing a yarn unscattered).
 SHEER_CPU_GPU inline Vec3 ThroughYarn(const WovenParams& p, Vec3 w) {
   float e = 1 / fmaxf(fabsf(w.z), 1e-7f);
+  if (p.tb0.x == p.tb0.y && p.tb0.y == p.tb0.z) return Vec3(powf(p.tb0.x, e));
   return Vec3(powf(p.tb0.x, e), powf(p.tb0.y, e), powf(p.tb0.z, e));
 }
 
@@ -107,6 +108,17 @@ SHEER_CPU_GPU inline float BodyScattering(const Material& m, Vec3 wo, Vec3 wi) {
   return lost_o * lost_i * side / norm;
 }
 
+// The non-delta woven BSDF S [c_s fR + c_t fT + c_ms fms] (wo.z >= 0). Lobe colours: the surface
+// reflection stays white (c_s = 1); light that enters the yarn takes its colour (c_t = c_ms = colour).
+// With colour 1 every lobe keeps its full energy.
+SHEER_CPU_GPU inline Vec3 EvalWoven(const Material& m, Vec3 wo, Vec3 wi) {
+  Vec3 share = ScatteringShare(m.woven, wo, wi);
+  if (MaxComponent(share) <= 0) return Vec3(0);
+  float body = BodyScattering(m, wo, wi);
+  if (wi.z > 0) return share * (Vec3(GlossyReflection(m, wo, wi)) + m.color * body);
+  return share * m.color * (RefractedTransmission(m, wo, wi) + body);
+}
+
 // Every term of the woven BSDF at one pair of directions (wo.z >= 0), for tools and tests.
 struct WovenTerms {
   float openness = 0;                                // O(wo)
@@ -117,8 +129,6 @@ struct WovenTerms {
   Vec3 f;                                            // S [c_s fR + c_t fT + c_ms fms]
 };
 
-// Lobe colours: the surface reflection stays white (c_s = 1); light that enters the yarn takes its
-// colour (c_t = c_ms = colour). With colour 1 every lobe keeps its full energy.
 SHEER_CPU_GPU inline WovenTerms EvalWovenTerms(const Material& m, Vec3 wo, Vec3 wi) {
   WovenTerms terms;
   terms.openness = Openness(m.woven, wo);
@@ -128,7 +138,7 @@ SHEER_CPU_GPU inline WovenTerms EvalWovenTerms(const Material& m, Vec3 wo, Vec3 
   terms.reflection = GlossyReflection(m, wo, wi);
   terms.transmission = RefractedTransmission(m, wo, wi);
   terms.body = BodyScattering(m, wo, wi);
-  terms.f = terms.share * (Vec3(terms.reflection) + m.color * (terms.transmission + terms.body));
+  terms.f = EvalWoven(m, wo, wi);
   return terms;
 }
 
