@@ -6,18 +6,11 @@
 #include <vector>
 
 #include "base/math.h"
+#include "render/tracer.h"
 
 namespace sheer {
 
-// Rays of one batch (a trace level of a frame), structure of arrays.
-struct RayBatch {
-  std::vector<Vec3> origin, direction;
-  std::vector<float> tmax;
-  size_t size() const { return origin.size(); }
-};
-
-// Closest-hit distance per ray (kInfinity for a miss), for checking both tracers agree.
-using HitDistances = std::vector<float>;
+// RayBatch and HitDistances: the tracer's (render/tracer.h).
 
 class EmbreePeer {
  public:

@@ -24,6 +24,8 @@ class FrameLoop {
   const KdTree<B>& Tree() const { return tree_; }
   bool HasCurtain() const { return has_curtain_; }
   ClothSimulation<B>& Cloth() { return cloth_; }
+  Tracer<B>& FrameTracer() { return tracer_; }
+  const Tracer<B>& FrameTracer() const { return tracer_; }
 
  private:
   void Refresh();

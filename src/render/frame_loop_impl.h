@@ -112,6 +112,10 @@ class RendererOn final : public Renderer {
     thrust::copy(t.material.begin(), t.material.end(), out.material.begin());
     return out;
   }
+  std::vector<RayBatch> CapturedRays() const override { return loop_.FrameTracer().CapturedRays(); }
+  double TraceBatch(const RayBatch& rays, HitDistances* t) override {
+    return loop_.FrameTracer().TraceBatch(loop_.Tree().View(), loop_.Triangles().View(), rays, t);
+  }
 
  private:
   FrameLoop<B> loop_;

@@ -7,6 +7,7 @@
 
 #include "base/image.h"
 #include "base/parallel.h"
+#include "render/tracer.h"
 #include "scene/scene.h"
 
 namespace sheer {
@@ -38,6 +39,10 @@ class Renderer {
   virtual uint32_t TriangleCount() const = 0;
   // Host copies of the current world triangles (room and curtain), for views and tools.
   virtual Triangles CopyTriangles() const = 0;
+  // Every trace level of the last Render's last tile, for tracing them again elsewhere.
+  virtual std::vector<RayBatch> CapturedRays() const = 0;
+  // Closest hits of a batch through the current kd-tree; returns the milliseconds of the trace.
+  virtual double TraceBatch(const RayBatch& rays, HitDistances* t) = 0;
 };
 
 // A renderer of the scene on the given backend, with the scene's render settings.

@@ -33,6 +33,17 @@ struct TracerTimings {
   uint32_t nonfinite_pixels = 0;  // pixels whose radiance was NaN or infinite (set to 0)
 };
 
+// Rays of one batch (a trace level of a frame) on the host, structure of arrays, for tracing them
+// again elsewhere (sheer bench's Embree peer) and comparing.
+struct RayBatch {
+  std::vector<Vec3> origin, direction;
+  std::vector<float> tmax;
+  size_t size() const { return origin.size(); }
+};
+
+// Closest-hit distance per ray (kInfinity for a miss).
+using HitDistances = std::vector<float>;
+
 // What the tracer reads of the scene besides the triangles: materials, lights, ambient light.
 struct ShadingScene {
   const Material* materials = nullptr;
@@ -53,6 +64,12 @@ class Tracer {
   // Renders one frame of the triangles (indexed by the tree) seen from the camera into out.
   void Render(const KdTreeView& tree, const TriangleView& tris, const Camera& camera, const TracerSettings& settings,
               Image* out);
+
+  // Host copies of every trace level of the last tile of the last Render (the whole frame where
+  // it fits one tile), one batch per level.
+  std::vector<RayBatch> CapturedRays() const;
+  // Closest hits of a batch of rays; returns the milliseconds of the trace alone.
+  double TraceBatch(const KdTreeView& tree, const TriangleView& tris, const RayBatch& rays, HitDistances* t);
 
   TracerTimings timings;
 
@@ -75,6 +92,9 @@ class Tracer {
   Vector<uint32_t> sum_pixel_;
   Vector<Vec3> sum_radiance_;
   Vector<Vec3> accum_;  // linear radiance of every pixel of the frame
+  // TraceBatch's rays and hit distances.
+  Vector<Vec3> batch_origin_, batch_direction_;
+  Vector<float> batch_tmax_, batch_t_;
 };
 
 }  // namespace sheer

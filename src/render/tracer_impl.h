@@ -115,6 +115,17 @@ void TraceLevel(const KdTreeView& tree, const TriangleView& tris, uint32_t begin
   });
 }
 
+// Closest-hit distances of a batch of rays (kInfinity for a miss).
+template <class B>
+void TraceDistances(const KdTreeView& tree, const TriangleView& tris, uint32_t count, const Vec3* origin,
+                    const Vec3* direction, const float* tmax, float* t) {
+  ParallelFor<B>("tracer.trace_batch", count, [=] SHEER_CPU_GPU(int64_t i) {
+    Hit h;
+    bool hit = IntersectClosest(tree, tris, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &h);
+    t[i] = hit ? h.t : kInfinity;
+  });
+}
+
 // The reflection (lobe 0) or transmission (lobe 1) ray a hit spawns; weight 0 where absent.
 SHEER_CPU_GPU inline Ray SpawnedRay(const ShadingScene& scene, const TriangleView& tris, Vec3 d, const Hit& hit,
                                     int lobe, Vec3* lobe_weight) {
@@ -214,6 +225,37 @@ void Tracer<B>::SetScene(const Scene& scene) {
   materials_ = scene.materials;
   lights_ = scene.lights;
   ambient_ = scene.ambient;
+}
+
+template <class B>
+std::vector<RayBatch> Tracer<B>::CapturedRays() const {
+  std::vector<RayBatch> batches;
+  for (size_t level = 0; level + 1 < level_begin_.size(); ++level) {
+    uint32_t begin = level_begin_[level], end = level_begin_[level + 1];
+    RayBatch batch;
+    batch.origin.resize(end - begin);
+    batch.direction.resize(end - begin);
+    batch.tmax.assign(end - begin, kInfinity);
+    thrust::copy(origin_.begin() + begin, origin_.begin() + end, batch.origin.begin());
+    thrust::copy(direction_.begin() + begin, direction_.begin() + end, batch.direction.begin());
+    batches.push_back(std::move(batch));
+  }
+  return batches;
+}
+
+template <class B>
+double Tracer<B>::TraceBatch(const KdTreeView& tree, const TriangleView& tris, const RayBatch& rays, HitDistances* t) {
+  batch_origin_ = rays.origin;
+  batch_direction_ = rays.direction;
+  batch_tmax_ = rays.tmax;
+  batch_t_.resize(rays.size());
+  auto t0 = std::chrono::steady_clock::now();
+  TraceDistances<B>(tree, tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_), Data(batch_tmax_),
+                    Data(batch_t_));
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  t->resize(rays.size());
+  thrust::copy(batch_t_.begin(), batch_t_.end(), t->begin());
+  return ms;
 }
 
 template <class B>

@@ -109,3 +109,29 @@ TEST(FrameLoop, TilesDoNotChangeTheImage) {
 
 }  // namespace
 }  // namespace sheer
+
+namespace sheer {
+namespace {
+
+TEST(Renderer, CapturedRaysAreTheFramesRays) {
+  // Inside the closed room every camera ray hits something; the captured levels hold every ray.
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  scene.render.width = 32;
+  scene.render.height = 24;
+  std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCpu, scene);
+  Image image;
+  renderer->Render(scene.camera, &image);
+  std::vector<RayBatch> batches = renderer->CapturedRays();
+  ASSERT_GE(batches.size(), 2u);
+  ASSERT_EQ(batches[0].size(), 32u * 24u);
+  uint64_t total = 0;
+  for (const RayBatch& b : batches) total += b.size();
+  EXPECT_EQ(total, renderer->Timings().rays);
+  HitDistances t;
+  renderer->TraceBatch(batches[0], &t);
+  ASSERT_EQ(t.size(), batches[0].size());
+  for (float d : t) EXPECT_TRUE(d > 0 && d < 20) << d;
+}
+
+}  // namespace
+}  // namespace sheer
