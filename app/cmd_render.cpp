@@ -2,6 +2,7 @@
 // animation (--frames A:B) as a PNG sequence and/or an H.264 video through ffmpeg.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -226,6 +227,7 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
     video = std::make_unique<VideoEncoder>(o.video, scene.render.width, scene.render.height, scene.animation.fps);
   ProgressReporter progress(last - first, "Rendering");
   FrameTimings sum;
+  int stepped = 0;  // frames that stepped the cloth (frame 0 shows the settled state)
   Image image;
   for (int frame = 0; frame < last; ++frame) {
     if (frame > 0) renderer->Step(dt);
@@ -234,9 +236,12 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
     if (write_png) WriteImage(FramePath(out, frame), image);
     if (video) video->Write(image);
     FrameTimings t = renderer->Timings();
-    sum.cloth_ms += t.cloth_ms;
-    sum.refresh_ms += t.refresh_ms;
-    sum.build_ms += t.build_ms;
+    if (frame > 0) {
+      sum.cloth_ms += t.cloth_ms;
+      sum.refresh_ms += t.refresh_ms;
+      sum.build_ms += t.build_ms;
+      ++stepped;
+    }
     sum.trace_ms += t.trace_ms;
     sum.shade_ms += t.shade_ms;
     sum.resolve_ms += t.resolve_ms;
@@ -245,8 +250,8 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
   }
   if (video) video->Finish();
   int count = last - first;
-  for (double* v : {&sum.cloth_ms, &sum.refresh_ms, &sum.build_ms, &sum.trace_ms, &sum.shade_ms, &sum.resolve_ms})
-    *v /= count;
+  for (double* v : {&sum.cloth_ms, &sum.refresh_ms, &sum.build_ms}) *v /= std::max(stepped, 1);
+  for (double* v : {&sum.trace_ms, &sum.shade_ms, &sum.resolve_ms}) *v /= count;
   sum.rays /= uint64_t(count);
   std::printf("mean per frame of %d:\n", count);
   PrintTimings(sum);
