@@ -135,3 +135,24 @@ TEST(Renderer, CapturedRaysAreTheFramesRays) {
 
 }  // namespace
 }  // namespace sheer
+
+namespace sheer {
+namespace {
+
+TEST(Renderer, CudaRendersTheCpuImage) {
+  if (!CudaBackendBuilt() || CudaDeviceCount() == 0) GTEST_SKIP() << "no CUDA backend or device";
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  Image cpu = RenderStill(scene, 96, 72, 0.2f);
+  scene.render.width = 96;
+  scene.render.height = 72;
+  std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCuda, scene);
+  renderer->Step(0.2f);
+  Image cuda;
+  renderer->Render(scene.camera, &cuda);
+  ImageDifference d = CompareSrgb(cpu, cuda, 1.0 / 255);
+  EXPECT_LT(d.mean_abs, 0.5 / 255);
+  EXPECT_LT(d.fraction_over, 0.01);
+}
+
+}  // namespace
+}  // namespace sheer
