@@ -189,7 +189,7 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
   std::unique_ptr<Renderer> renderer = MakeRenderer(backend, scene);
   renderer->SetExposure(o.exposure);
   auto t1 = Clock::now();
-  std::printf("sheer render: %s: %u triangles (%zu room", path.c_str(), renderer->TriangleCount(),
+  std::printf("sheer render: %s: %u triangles (%zu static", path.c_str(), renderer->TriangleCount(),
               scene.triangles.size());
   if (scene.curtain.enabled) std::printf(", curtain %dx%d particles", scene.curtain.columns, scene.curtain.rows);
   std::printf("), %zu light%s; %dx%d, depth %d, %s backend", scene.lights.size(), scene.lights.size() == 1 ? "" : "s",

@@ -39,7 +39,9 @@ void FrameLoop<B>::Init(const Scene& scene, const RenderSettings& render) {
   }
   tris_.Upload(world);
   if (has_curtain_) Refresh();
+  auto t0 = frame_loop_detail::Clock::now();
   Build();
+  timings.build_ms = frame_loop_detail::Ms(t0, frame_loop_detail::Clock::now());
 }
 
 template <class B>
@@ -55,8 +57,9 @@ void FrameLoop<B>::Build() {
 template <class B>
 void FrameLoop<B>::Step(float dt) {
   using namespace frame_loop_detail;
+  // A static scene keeps the tree built by Init (and its build time)
   if (!has_curtain_) {
-    timings.cloth_ms = timings.refresh_ms = timings.build_ms = 0;
+    timings.cloth_ms = timings.refresh_ms = 0;
     return;
   }
   auto t0 = Clock::now();
