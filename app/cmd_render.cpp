@@ -12,6 +12,7 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/scene_path.h"
 #include "base/error.h"
 #include "base/image.h"
 #include "base/parallel.h"
@@ -39,19 +40,6 @@ struct RenderOptions {
   std::string frames;
   std::string video;
 };
-
-// The default scene: ../scenes beside the executable's folder, else the source tree's scenes/.
-std::string DefaultScene() {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  std::vector<fs::path> candidates;
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "scenes" / "default.json");
-  candidates.push_back(fs::path(SHEER_SOURCE_DIR) / "scenes" / "default.json");
-  for (const fs::path& p : candidates)
-    if (fs::exists(p)) return p.string();
-  throw Error("the default scene scenes/default.json was not found (looked in " + candidates.front().string() +
-              "); give a scene file");
-}
 
 bool HasExtension(const std::string& path, const char* ext) {
   std::string e = fs::path(path).extension().string();
@@ -179,7 +167,7 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
   int first = 0, last = 0;
   if (!o.frames.empty()) ParseFrames(o.frames, &first, &last);
   if (o.frames.empty() && !o.video.empty()) throw Error("--video needs --frames A:B");
-  std::string path = o.scene.empty() ? DefaultScene() : o.scene;
+  std::string path = o.scene.empty() ? DefaultScenePath() : o.scene;
   auto t0 = Clock::now();
   Scene scene = LoadScene(path);
   if (o.width > 0) scene.render.width = o.width;
