@@ -2,6 +2,9 @@
 // view of it that kernels read.
 #pragma once
 
+#include <thrust/copy.h>
+#include <vector>
+
 #include "base/parallel.h"
 #include "scene/scene.h"
 
@@ -27,6 +30,13 @@ struct TriangleView {
   }
 };
 
+// Copies a host array into a backend vector (an empty source just empties it).
+template <class T, class V>
+void CopyIn(const std::vector<T>& source, V* target) {
+  target->resize(source.size());
+  if (!source.empty()) thrust::copy(source.begin(), source.end(), target->begin());
+}
+
 template <class B>
 struct TriangleBuffers {
   template <class T>
@@ -38,13 +48,13 @@ struct TriangleBuffers {
 
   // Copies host triangles in (the vectors keep their capacity between frames).
   void Upload(const Triangles& t) {
-    p0 = t.p0;
-    p1 = t.p1;
-    p2 = t.p2;
-    n0 = t.n0;
-    n1 = t.n1;
-    n2 = t.n2;
-    material = t.material;
+    CopyIn(t.p0, &p0);
+    CopyIn(t.p1, &p1);
+    CopyIn(t.p2, &p2);
+    CopyIn(t.n0, &n0);
+    CopyIn(t.n1, &n1);
+    CopyIn(t.n2, &n2);
+    CopyIn(t.material, &material);
   }
 
   TriangleView View() const {
