@@ -6,20 +6,22 @@
 
 namespace sheer {
 
-// Box of the polygon triangle(v0, v1, v2) ∩ box, or an empty box where they do not meet. A clipped
-// triangle has at most 9 vertices; the result is widened by a few ulps off the clip planes (then
-// kept inside box) so rounding never drops a sliver of the triangle.
-SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
-  constexpr int kMaxVertices = 16;
-  Vec3 poly[kMaxVertices], next[kMaxVertices];
-  poly[0] = v0;
-  poly[1] = v1;
-  poly[2] = v2;
-  int n = 3;
+namespace clip {
+
+// A clipped triangle has at most 9 vertices.
+constexpr int kMaxVertices = 16;
+
+// Clips the polygon poly[0..n) to box in place (Sutherland-Hodgman); returns the new vertex count.
+// Planes every vertex lies inside of are skipped.
+SHEER_CPU_GPU inline int ClipPolygonToBox(Vec3* poly, int n, const Aabb& box) {
+  Vec3 next[kMaxVertices];
   for (int plane = 0; plane < 6 && n > 0; ++plane) {
     int axis = plane >> 1;
     bool upper = plane & 1;
     float v = upper ? box.hi[axis] : box.lo[axis];
+    bool all_in = true;
+    for (int i = 0; i < n; ++i) all_in = all_in && (upper ? poly[i][axis] <= v : poly[i][axis] >= v);
+    if (all_in) continue;
     int m = 0;
     for (int i = 0; i < n; ++i) {
       Vec3 p = poly[i], q = poly[i + 1 == n ? 0 : i + 1];
@@ -36,30 +38,82 @@ SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aab
     for (int i = 0; i < m; ++i) poly[i] = next[i];
     n = m;
   }
-  Aabb r;
-  if (n == 0) return r;
-  // Box of the polygon (plain comparisons: no NaN can reach here, and they inline)
-  float scale = 0;
-  for (int a = 0; a < 3; ++a) {
-    float lo = poly[0][a], hi = lo;
-    for (int i = 1; i < n; ++i) {
-      float x = poly[i][a];
-      lo = x < lo ? x : lo;
-      hi = x > hi ? x : hi;
+  return n;
+}
+
+// A box grown over points, widened at the end by a few ulps of its largest coordinate (then kept
+// inside the clip box) so rounding never drops a sliver of the triangle.
+struct WidenedBox {
+  Aabb box;
+  SHEER_CPU_GPU void Grow(const Vec3& p) {
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = p[a] < box.lo[a] ? p[a] : box.lo[a];
+      box.hi[a] = p[a] > box.hi[a] ? p[a] : box.hi[a];
     }
-    r.lo[a] = lo;
-    r.hi[a] = hi;
-    float m = lo < 0 ? -lo : lo;
-    m = hi > m ? hi : (-hi > m ? -hi : m);
-    scale = m > scale ? m : scale;
   }
-  float e = 4e-7f * scale;
-  for (int a = 0; a < 3; ++a) {
-    float lo = r.lo[a] - e, hi = r.hi[a] + e;
-    r.lo[a] = lo > box.lo[a] ? lo : box.lo[a];
-    r.hi[a] = hi < box.hi[a] ? hi : box.hi[a];
+  SHEER_CPU_GPU Aabb Within(const Aabb& clip) const {
+    Aabb r;
+    if (box.Empty()) return r;
+    float scale = 0;
+    for (int a = 0; a < 3; ++a) {
+      float lo = box.lo[a], hi = box.hi[a];
+      float m = lo < 0 ? -lo : lo;
+      m = hi > m ? hi : (-hi > m ? -hi : m);
+      scale = m > scale ? m : scale;
+    }
+    float e = 4e-7f * scale;
+    for (int a = 0; a < 3; ++a) {
+      float lo = box.lo[a] - e, hi = box.hi[a] + e;
+      r.lo[a] = lo > clip.lo[a] ? lo : clip.lo[a];
+      r.hi[a] = hi < clip.hi[a] ? hi : clip.hi[a];
+    }
+    return r;
   }
-  return r;
+};
+
+}  // namespace clip
+
+// Box of the polygon triangle(v0, v1, v2) ∩ box, or an empty box where they do not meet, widened
+// by a few ulps off the clip planes (then kept inside box).
+SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
+  Vec3 poly[clip::kMaxVertices];
+  poly[0] = v0;
+  poly[1] = v1;
+  poly[2] = v2;
+  int n = clip::ClipPolygonToBox(poly, 3, box);
+  clip::WidenedBox r;
+  for (int i = 0; i < n; ++i) r.Grow(poly[i]);
+  return r.Within(box);
+}
+
+// Boxes of triangle(v0, v1, v2) ∩ box on each side of the plane x[axis] = split, clipping the
+// polygon to the box once and splitting it along the plane (each widened as ClipTriangleToBox's).
+SHEER_CPU_GPU inline void SplitClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box, int axis, float split,
+                                               Aabb* below, Aabb* above) {
+  Vec3 poly[clip::kMaxVertices];
+  poly[0] = v0;
+  poly[1] = v1;
+  poly[2] = v2;
+  int n = clip::ClipPolygonToBox(poly, 3, box);
+  clip::WidenedBox b, a;
+  for (int i = 0; i < n; ++i) {
+    Vec3 p = poly[i], q = poly[i + 1 == n ? 0 : i + 1];
+    if (p[axis] <= split) b.Grow(p);
+    if (p[axis] >= split) a.Grow(p);
+    // An edge crossing the plane adds its crossing point to both sides
+    if ((p[axis] < split && q[axis] > split) || (p[axis] > split && q[axis] < split)) {
+      float t = (split - p[axis]) / (q[axis] - p[axis]);
+      Vec3 x = p + (q - p) * t;
+      x[axis] = split;
+      b.Grow(x);
+      a.Grow(x);
+    }
+  }
+  Aabb cell_below = box, cell_above = box;
+  cell_below.hi[axis] = split;
+  cell_above.lo[axis] = split;
+  *below = b.Within(cell_below);
+  *above = a.Within(cell_above);
 }
 
 }  // namespace sheer
