@@ -258,7 +258,7 @@ def main():
             {"type": "box", "min": [-2.6, -1.0, -0.4], "max": [2.6, 0.0, 5.0]},
             {"type": "box", "min": [0.9, 0.0, 1.4], "max": [2.1, 0.74, 2.3]},
         ],
-        "wind": {"direction": [0, 0, 1], "speed": 1.5, "gust_strength": 0.5, "gust_period": 2.0},
+        "wind": {"direction": [0, 0, 1], "speed": 0.7, "gust_strength": 0.6, "gust_period": 2.5},
         "animation": {"fps": 30, "frames": 150},
         "render": {"width": 320, "height": 320, "trace_depth": 4},
     }
