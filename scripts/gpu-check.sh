@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# On a machine with an NVIDIA GPU: builds the CUDA backend, runs the tests there (the CPU/CUDA
+# agreement tests run only where a GPU is present), and benchmarks the full loop on the GPU and
+# the CPU at three resolutions with the default curtain and a 1M-triangle curtain.
+# Writes everything under $OUT (default: gpu-check/), with a summary in summary.txt.
+# Meant to finish in under 8 minutes on a fresh machine with the dependencies installed.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+out=${OUT:-gpu-check}
+mkdir -p "$out"
+jobs=$(nproc)
+summary="$out/summary.txt"
+: >"$summary"
+log() { echo "$*" | tee -a "$summary"; }
+
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader >>"$summary" 2>&1 || log "nvidia-smi failed"
+
+log "== build (CUDA backend on)"
+cmake -S . -B build-gpu -G Ninja -DSHEER_CUDA=ON -DSHEER_VIEWER=OFF >"$out/configure.log" 2>&1 || { log "configure failed"; exit 1; }
+cmake --build build-gpu -j"$jobs" >"$out/build.log" 2>&1 || { log "build failed (see build.log)"; tail -30 "$out/build.log"; exit 1; }
+
+log "== tests (CPU/CUDA agreement tests run here)"
+OMP_WAIT_POLICY=passive ctest --test-dir build-gpu -j"$jobs" --output-on-failure -E 'Viewer' >"$out/tests.log" 2>&1
+log "$(grep -E 'tests passed|tests failed' "$out/tests.log")"
+grep -E 'Cuda|CUDA' "$out/tests.log" | grep -E 'Passed|Failed|Skipped' >>"$summary"
+
+log "== benchmarks (median ms per stage; frames rebuilt every frame)"
+for curtain in 100x64 1000x500; do
+  for size in 320x320 1280x720 1920x1080; do
+    w=${size%x*}
+    h=${size#*x}
+    for backend in cuda cpu; do
+      frames=30
+      [ "$backend" = cpu ] && [ "$curtain" = 1000x500 ] && frames=3
+      [ "$backend" = cpu ] && [ "$size" != 320x320 ] && frames=3
+      name="bench-$backend-$curtain-$size.json"
+      timeout 120 build-gpu/sheer bench --backend "$backend" --curtain "$curtain" --width "$w" --height "$h" \
+        --depth 4 --frames "$frames" --warmup 2 --json >"$out/$name" 2>"$out/$name.err"
+      fps=$(python3 -c "import json,sys; print(round(json.load(open('$out/$name'))['fps'], 2))" 2>/dev/null || echo failed)
+      log "$backend curtain $curtain $size: $fps fps"
+    done
+  done
+done
+log "== done"
