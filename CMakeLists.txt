@@ -97,6 +97,11 @@ if(SHEER_HAS_CUDA)
   # The kd-tree is bit-identical on both backends: no fused multiply-adds in its kernels.
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/kdtree.cu PROPERTIES COMPILE_OPTIONS --fmad=false)
 endif()
+# The small-node stage counts 64-bit triangle masks: the popcnt instruction of every x86-64 CPU
+# since 2008 (the kernels stay portable; without it they count in software).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/zhou.cpp PROPERTIES COMPILE_OPTIONS -mpopcnt)
+endif()
 sheer_stage(cloth sheer_scene)
 sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 

@@ -35,8 +35,10 @@ constexpr uint32_t kNoParent = 0xffffffffu;
 SHEER_CPU_GPU inline int Popcount(uint64_t x) {
 #if defined(__CUDA_ARCH__)
   return __popcll(x);
+#elif defined(__POPCNT__)
+  return __builtin_popcountll(x);
 #else
-  // SWAR count: the portable build has no popcnt instruction
+  // SWAR count where the target has no popcnt instruction
   x = x - ((x >> 1) & 0x5555555555555555ull);
   x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
   x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
@@ -50,30 +52,6 @@ SHEER_CPU_GPU inline int LowestBit(uint64_t x) {
 #else
   return __builtin_ctzll(x);
 #endif
-}
-
-// Float keys that sort as unsigned integers in the floats' order.
-SHEER_CPU_GPU inline uint32_t OrderedBits(float x) {
-  uint32_t u;
-  memcpy(&u, &x, sizeof(u));
-  return u & 0x80000000u ? ~u : u | 0x80000000u;
-}
-
-// Bottom-up merge sort of n distinct keys; returns whichever of keys and scratch holds the result.
-SHEER_CPU_GPU inline uint64_t* SortKeys(uint64_t* keys, uint64_t* scratch, int n) {
-  for (int width = 1; width < n; width *= 2) {
-    for (int lo = 0; lo < n; lo += 2 * width) {
-      int mid = lo + width < n ? lo + width : n, hi = lo + 2 * width < n ? lo + 2 * width : n;
-      int i = lo, j = mid, k = lo;
-      while (i < mid && j < hi) scratch[k++] = keys[j] < keys[i] ? keys[j++] : keys[i++];
-      while (i < mid) scratch[k++] = keys[i++];
-      while (j < hi) scratch[k++] = keys[j++];
-    }
-    uint64_t* t = keys;
-    keys = scratch;
-    scratch = t;
-  }
-  return keys;
 }
 
 // Union of two boxes with plain comparisons (they inline; the boxes hold no NaN).
@@ -494,8 +472,7 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
       refs_used[r] = n;
       return;
     }
-    // Split candidates: the 6 box planes of each triangle, sorted per axis (by float order, then
-    // owner) with equal planes merged
+    // Split candidates: the 6 box planes of each triangle, sorted per axis with equal planes merged
     // (owners: the triangles whose box starts or ends there), with masks of the triangles below and
     // above: below = lo < s or flat at s, above = hi > s, as prefix unions over the sorted planes
     constexpr int kAxisCandidates = 2 * kLargeNodeSize;
@@ -508,23 +485,34 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
       float* pos = cand_pos + axis * kAxisCandidates;
       uint64_t* starts = cand_below + axis * kAxisCandidates;
       uint64_t* ends = cand_above + axis * kAxisCandidates;
-      uint64_t keys[kAxisCandidates], scratch[kAxisCandidates];
-      for (uint32_t j = 0; j < n; ++j) {
-        keys[2 * j] = uint64_t(OrderedBits(boxes[j].lo[axis])) << 32 | (2 * j);
-        keys[2 * j + 1] = uint64_t(OrderedBits(boxes[j].hi[axis])) << 32 | (2 * j + 1);
-      }
-      const uint64_t* sorted = SortKeys(keys, scratch, int(2 * n));
       int m = 0;
-      for (uint32_t q = 0; q < 2 * n; ++q) {
-        uint32_t j = uint32_t(sorted[q]) >> 1, e = uint32_t(sorted[q]) & 1;
-        float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
-        if (m == 0 || pos[m - 1] != x) {
-          pos[m] = x;
-          starts[m] = ends[m] = 0;
-          ++m;
+      for (uint32_t j = 0; j < n; ++j)
+        for (int e = 0; e < 2; ++e) {
+          float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
+          uint64_t bit = uint64_t(1) << j;
+          // The first plane above x, by bisection
+          int k = 0, k_end = m;
+          while (k < k_end) {
+            int mid = (k + k_end) >> 1;
+            if (pos[mid] > x)
+              k_end = mid;
+            else
+              k = mid + 1;
+          }
+          if (k == 0 || pos[k - 1] != x) {
+            for (int q = m; q > k; --q) {
+              pos[q] = pos[q - 1];
+              starts[q] = starts[q - 1];
+              ends[q] = ends[q - 1];
+            }
+            pos[k] = x;
+            starts[k] = ends[k] = 0;
+            ++m;
+          } else {
+            --k;
+          }
+          (e ? ends[k] : starts[k]) |= bit;
         }
-        (e ? ends[m - 1] : starts[m - 1]) |= uint64_t(1) << j;
-      }
       cand_count[axis] = m;
       uint64_t started = 0, ended = 0;
       for (int k = 0; k < m; ++k) {
