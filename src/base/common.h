@@ -10,6 +10,13 @@
 #define SHEER_CPU_GPU
 #endif
 
+// Asks the compiler to inline a small function of a hot loop (a ray-triangle test).
+#if defined(__CUDACC__)
+#define SHEER_INLINE __forceinline__
+#else
+#define SHEER_INLINE inline __attribute__((always_inline))
+#endif
+
 namespace sheer {
 
 constexpr float kPi = 3.14159265358979323846f;

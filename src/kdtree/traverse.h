@@ -20,22 +20,50 @@ struct TraversalCounters {
   uint32_t triangles = 0;  // ray-triangle tests
 };
 
-// Watertight ray-triangle test (Woop, Benthin, Wald 2013). Records a hit with t in (tmin, hit->t).
-SHEER_CPU_GPU inline bool IntersectTriangle(const Ray& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin, Hit* hit) {
+// A ray prepared for the watertight test (Woop, Benthin, Wald 2013): the axis permutation and
+// shear that make its direction +z, computed once per ray rather than once per triangle.
+struct WatertightRay {
+  Vec3 o;
+  int kx = 0, ky = 1, kz = 2;
+  float sx = 0, sy = 0, sz = 0;
+  bool valid = false;  // false for a zero direction, which hits nothing
+};
+
+SHEER_CPU_GPU inline WatertightRay MakeWatertightRay(const Ray& ray) {
+  WatertightRay w;
+  w.o = ray.o;
   // Permute so the ray's largest direction component is z
   Vec3 ad = Abs(ray.d);
-  int kz = MaxAxis(ad);
-  if (ad[kz] == 0) return false;
-  int kx = kz + 1 == 3 ? 0 : kz + 1;
-  int ky = kx + 1 == 3 ? 0 : kx + 1;
-  if (ray.d[kz] < 0) {
-    int k = kx;
-    kx = ky;
-    ky = k;
+  w.kz = MaxAxis(ad);
+  if (ad[w.kz] == 0) return w;
+  w.kx = w.kz + 1 == 3 ? 0 : w.kz + 1;
+  w.ky = w.kx + 1 == 3 ? 0 : w.kx + 1;
+  if (ray.d[w.kz] < 0) {
+    int k = w.kx;
+    w.kx = w.ky;
+    w.ky = k;
   }
-  float sx = ray.d[kx] / ray.d[kz];
-  float sy = ray.d[ky] / ray.d[kz];
-  float sz = 1.0f / ray.d[kz];
+  w.sx = ray.d[w.kx] / ray.d[w.kz];
+  w.sy = ray.d[w.ky] / ray.d[w.kz];
+  w.sz = 1.0f / ray.d[w.kz];
+  w.valid = true;
+  return w;
+}
+
+// The edge functions again in double, for the rare ray that passes exactly through an edge.
+SHEER_CPU_GPU inline void EdgeFunctionsInDouble(float ax, float ay, float bx, float by, float cx, float cy, float* u,
+                                                float* v, float* w) {
+  *u = float(double(cx) * double(by) - double(cy) * double(bx));
+  *v = float(double(ax) * double(cy) - double(ay) * double(cx));
+  *w = float(double(bx) * double(ay) - double(by) * double(ax));
+}
+
+// Watertight ray-triangle test of a prepared ray. Records a hit with t in (tmin, hit->t).
+SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin,
+                                                  Hit* hit) {
+  if (!ray.valid) return false;
+  int kx = ray.kx, ky = ray.ky, kz = ray.kz;
+  float sx = ray.sx, sy = ray.sy, sz = ray.sz;
   Vec3 a = p0 - ray.o, b = p1 - ray.o, c = p2 - ray.o;
   // Shear the vertices into ray space
   float ax = a[kx] - sx * a[kz], ay = a[ky] - sy * a[kz];
@@ -45,11 +73,7 @@ SHEER_CPU_GPU inline bool IntersectTriangle(const Ray& ray, Vec3 p0, Vec3 p1, Ve
   float u = cx * by - cy * bx;
   float v = ax * cy - ay * cx;
   float w = bx * ay - by * ax;
-  if (u == 0 || v == 0 || w == 0) {
-    u = float(double(cx) * double(by) - double(cy) * double(bx));
-    v = float(double(ax) * double(cy) - double(ay) * double(cx));
-    w = float(double(bx) * double(ay) - double(by) * double(ax));
-  }
+  if (u == 0 || v == 0 || w == 0) EdgeFunctionsInDouble(ax, ay, bx, by, cx, cy, &u, &v, &w);
   if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
   float det = u + v + w;
   if (det == 0) return false;
@@ -62,6 +86,11 @@ SHEER_CPU_GPU inline bool IntersectTriangle(const Ray& ray, Vec3 p0, Vec3 p1, Ve
   hit->u = v * inv_det;
   hit->v = w * inv_det;
   return true;
+}
+
+// Watertight ray-triangle test. Records a hit with t in (tmin, hit->t).
+SHEER_CPU_GPU inline bool IntersectTriangle(const Ray& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin, Hit* hit) {
+  return IntersectTriangle(MakeWatertightRay(ray), p0, p1, p2, tmin, hit);
 }
 
 // Parametric interval of a ray inside a box; false where it misses. Zero direction components
@@ -98,13 +127,13 @@ SHEER_CPU_GPU inline bool RayBoxInterval(const Ray& ray, const Aabb& box, float*
 constexpr float kIntervalSlack = 1e-5f;
 constexpr int kTraversalStackSize = kMaxTreeDepth + 4;
 
-// Closest hit with t in (tmin, tmax); false where the ray hits nothing.
-SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmin,
-                                           float tmax, Hit* hit, TraversalCounters* counters = nullptr) {
-  hit->t = tmax;
-  hit->tri = kNoTriangle;
-  float t0 = tmin > 0 ? tmin : 0, t1 = tmax;
-  if (tree.node_count == 0 || tree.bounds.Empty() || !RayBoxInterval(ray, tree.bounds, &t0, &t1)) return false;
+// Front-to-back walk over the leaves the ray crosses within [t0, t1]. leaf(node, t0, t1) tests a
+// leaf over its interval and returns the distance past which nothing more is wanted (the closest
+// hit so far, or a negative value to stop); nodes that start beyond it are skipped.
+template <class F>
+SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float t0, float t1, F leaf,
+                                  TraversalCounters* counters = nullptr) {
+  if (tree.node_count == 0 || tree.bounds.Empty() || !RayBoxInterval(ray, tree.bounds, &t0, &t1)) return;
   struct Entry {
     uint32_t node;
     float t0, t1;
@@ -112,6 +141,7 @@ SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const Triangl
   Entry stack[kTraversalStackSize];
   int sp = 0;
   uint32_t node = 0;
+  Vec3 inv_d(1.0f / ray.d.x, 1.0f / ray.d.y, 1.0f / ray.d.z);
   for (;;) {
     KdNode n = tree.nodes[node];
     if (counters) counters->nodes++;
@@ -132,7 +162,7 @@ SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const Triangl
         }
         continue;
       }
-      float t_split = (split - o) / d;
+      float t_split = (split - o) * inv_d[a];
       bool below_first = o < split || (o == split && d < 0);
       uint32_t near_child = below_first ? left : right, far_child = below_first ? right : left;
       if (t_split <= 0 || t_split > t1 * (1 + kIntervalSlack)) {
@@ -146,30 +176,37 @@ SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const Triangl
       }
       continue;
     }
-    // Test the leaf's triangles
-    uint32_t count = n.TriangleCount();
-    const uint32_t* ids = tree.indices + n.TriangleOffset();
-    for (uint32_t k = 0; k < count; ++k) {
-      uint32_t tri = ids[k];
-      if (counters) counters->triangles++;
-      if (IntersectTriangle(ray, tris.p0[tri], tris.p1[tri], tris.p2[tri], tmin, hit)) hit->tri = tri;
-    }
-    // Next node front to back; stop once it starts beyond the closest hit
-    bool found = false;
-    while (sp > 0) {
-      Entry e = stack[--sp];
-      if (e.t0 > hit->t * (1 + kIntervalSlack)) {
-        sp = 0;
-        break;
-      }
-      node = e.node;
-      t0 = e.t0;
-      t1 = e.t1;
-      found = true;
-      break;
-    }
-    if (!found) break;
+    float cutoff = leaf(n, t0, t1);
+    // Next node front to back; stop once it starts beyond the cutoff
+    if (sp == 0) return;
+    Entry e = stack[--sp];
+    if (!(e.t0 <= cutoff * (1 + kIntervalSlack))) return;
+    node = e.node;
+    t0 = e.t0;
+    t1 = e.t1;
   }
+}
+
+// Closest hit with t in (tmin, tmax); false where the ray hits nothing.
+SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmin,
+                                           float tmax, Hit* hit, TraversalCounters* counters = nullptr) {
+  hit->t = tmax;
+  hit->tri = kNoTriangle;
+  WatertightRay wray = MakeWatertightRay(ray);
+  TraverseLeaves(
+      tree, ray, tmin > 0 ? tmin : 0, tmax,
+      [&](KdNode n, float, float) {
+        // Test the leaf's triangles
+        uint32_t count = n.TriangleCount();
+        const uint32_t* ids = tree.indices + n.TriangleOffset();
+        for (uint32_t k = 0; k < count; ++k) {
+          uint32_t tri = ids[k];
+          if (IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], tmin, hit)) hit->tri = tri;
+        }
+        if (counters) counters->triangles += count;
+        return hit->t;
+      },
+      counters);
   if (hit->tri == kNoTriangle) {
     hit->t = kInfinity;
     return false;
@@ -192,23 +229,38 @@ SHEER_CPU_GPU inline bool IntersectBruteForce(const TriangleView& tris, const Ra
 }
 
 // Product of surface_transmittance(hit) over every surface the ray crosses in (0, tmax), each
-// surface once: successive closest hits with increasing t, so a triangle duplicated in several
-// leaves, or an edge shared by two triangles, counts once. Vec3(0) at the first opaque surface.
+// surface once, in one front-to-back walk: each leaf's hits are taken in increasing t up to the
+// leaf's far end, and only beyond the last one taken, so a triangle duplicated in several leaves,
+// or an edge shared by two triangles, counts once. Vec3(0) at the first opaque surface.
 constexpr int kMaxTransmittanceSurfaces = 256;
 
 template <class F>
 SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmax,
                                  F surface_transmittance) {
   Vec3 tr(1.0f);
-  float t = 0;
-  for (int k = 0; k < kMaxTransmittanceSurfaces; ++k) {
-    Hit hit;
-    if (!IntersectClosest(tree, tris, ray, t, tmax, &hit)) return tr;
-    tr *= surface_transmittance(hit);
-    if (tr.x == 0 && tr.y == 0 && tr.z == 0) return Vec3(0.0f);
-    t = hit.t;
-  }
-  return tr;
+  float last_t = 0;
+  int surfaces = 0;
+  WatertightRay wray = MakeWatertightRay(ray);
+  TraverseLeaves(tree, ray, 0.0f, tmax, [&](KdNode n, float, float t1) {
+    uint32_t count = n.TriangleCount();
+    const uint32_t* ids = tree.indices + n.TriangleOffset();
+    float leaf_end = t1 * (1 + kIntervalSlack);
+    leaf_end = leaf_end < tmax ? leaf_end : tmax;
+    // The leaf's crossings nearest first
+    for (;;) {
+      Hit hit;
+      hit.t = leaf_end;
+      for (uint32_t k = 0; k < count; ++k) {
+        uint32_t tri = ids[k];
+        if (IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], last_t, &hit)) hit.tri = tri;
+      }
+      if (hit.tri == kNoTriangle) return tmax;
+      tr *= surface_transmittance(hit);
+      last_t = hit.t;
+      if ((tr.x == 0 && tr.y == 0 && tr.z == 0) || ++surfaces == kMaxTransmittanceSurfaces) return -1.0f;
+    }
+  });
+  return tr.x == 0 && tr.y == 0 && tr.z == 0 ? Vec3(0.0f) : tr;
 }
 
 }  // namespace sheer
