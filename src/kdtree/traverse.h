@@ -230,9 +230,10 @@ SHEER_CPU_GPU inline bool IntersectBruteForce(const TriangleView& tris, const Ra
 
 // Product of surface_transmittance(hit) over every surface the ray crosses in (0, tmax), each
 // surface once, in one front-to-back walk: each leaf's hits are taken in increasing t up to the
-// leaf's far end, and only beyond the last one taken, so a triangle duplicated in several leaves,
-// or an edge shared by two triangles, counts once. Vec3(0) at the first opaque surface.
+// leaf's far end, and only beyond the last one taken (equal t: the first in the leaf), so a triangle duplicated in
+// several leaves, or an edge shared by two triangles, counts once. Vec3(0) at the first opaque surface.
 constexpr int kMaxTransmittanceSurfaces = 256;
+constexpr int kLeafCrossings = 4;
 
 template <class F>
 SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmax,
@@ -246,7 +247,34 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tri
     const uint32_t* ids = tree.indices + n.TriangleOffset();
     float leaf_end = t1 * (1 + kIntervalSlack);
     leaf_end = leaf_end < tmax ? leaf_end : tmax;
-    // The leaf's crossings nearest first
+    // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found
+    Hit crossing[kLeafCrossings];
+    int crossings = 0;
+    bool overflow = false;
+    for (uint32_t k = 0; k < count; ++k) {
+      uint32_t tri = ids[k];
+      Hit hit;
+      hit.t = leaf_end;
+      if (!IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], last_t, &hit)) continue;
+      hit.tri = tri;
+      if (crossings == kLeafCrossings) {
+        overflow = true;
+        break;
+      }
+      int j = crossings++;
+      for (; j > 0 && crossing[j - 1].t > hit.t; --j) crossing[j] = crossing[j - 1];
+      crossing[j] = hit;
+    }
+    if (!overflow) {
+      for (int j = 0; j < crossings; ++j) {
+        if (!(crossing[j].t > last_t)) continue;
+        tr *= surface_transmittance(crossing[j]);
+        last_t = crossing[j].t;
+        if ((tr.x == 0 && tr.y == 0 && tr.z == 0) || ++surfaces == kMaxTransmittanceSurfaces) return -1.0f;
+      }
+      return tmax;
+    }
+    // Many crossings in one leaf: take them nearest first, one pass each
     for (;;) {
       Hit hit;
       hit.t = leaf_end;
