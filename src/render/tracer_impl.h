@@ -103,12 +103,49 @@ void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t fi
   });
 }
 
+// Rays in an order that spreads each CPU worker's static chunk over the whole image, so costly
+// regions (the curtain, the window) are shared between the threads: blocks of kScatterBlock
+// neighbouring rays (kept together for coherence), the blocks visited with a stride coprime to
+// their count. ScatteredRay maps an index in [0, blocks * kScatterBlock) to a ray, or to n (none).
+constexpr uint32_t kScatterBlock = 64;
+
+struct RayScatter {
+  uint32_t n = 0, blocks = 0;
+  uint64_t stride = 1;
+  int64_t Size() const { return int64_t(blocks) * kScatterBlock; }
+  SHEER_CPU_GPU uint32_t operator()(int64_t i) const {
+    uint64_t block = uint64_t(i / kScatterBlock) * stride % blocks;
+    uint64_t r = block * kScatterBlock + uint64_t(i % kScatterBlock);
+    return r < n ? uint32_t(r) : n;
+  }
+};
+
+inline RayScatter MakeRayScatter(uint32_t n) {
+  RayScatter s;
+  s.n = n;
+  s.blocks = (n + kScatterBlock - 1) / kScatterBlock;
+  s.stride = std::max<uint64_t>(1, uint64_t(0.6180339887 * s.blocks));
+  auto gcd = [](uint64_t a, uint64_t b) {
+    while (b != 0) {
+      uint64_t r = a % b;
+      a = b;
+      b = r;
+    }
+    return a;
+  };
+  while (s.blocks > 1 && gcd(s.stride, s.blocks) != 1) ++s.stride;
+  return s;
+}
+
 // Step 2: the closest hit of every ray of a level.
 template <class B>
 void TraceLevel(const KdTreeView& tree, const TriangleView& tris, uint32_t begin, uint32_t end, const Vec3* origin,
                 const Vec3* direction, Hit* hit) {
-  ParallelFor<B>("tracer.trace", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t r = begin + uint32_t(i);
+  RayScatter scatter = MakeRayScatter(end - begin);
+  ParallelFor<B>("tracer.trace", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t k = scatter(i);
+    if (k == scatter.n) return;
+    uint32_t r = begin + k;
     Hit h;
     IntersectClosest(tree, tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
     hit[r] = h;
@@ -127,13 +164,16 @@ void TraceDistances(const KdTreeView& tree, const TriangleView& tris, uint32_t c
 }
 
 // The reflection (lobe 0) or transmission (lobe 1) ray a hit spawns; weight 0 where absent.
-SHEER_CPU_GPU inline Ray SpawnedRay(const ShadingScene& scene, const TriangleView& tris, Vec3 d, const Hit& hit,
-                                    int lobe, Vec3* lobe_weight) {
-  SurfacePoint sp = MakeSurfacePoint(tris, hit);
-  SpecularLobes lobes = Specular(scene.materials[sp.material], sp.frame.ToLocal(-d));
+SHEER_CPU_GPU inline Ray LobeRay(const SurfacePoint& sp, const SpecularLobes& lobes, int lobe, Vec3* lobe_weight) {
   Vec3 dir = sp.frame.ToWorld(lobe == 0 ? lobes.reflect_dir : lobes.transmit_dir);
   *lobe_weight = lobe == 0 ? lobes.reflect_weight : lobes.transmit_weight;
   return Ray{OffsetRayOrigin(sp.p, sp.ng, dir), dir};
+}
+
+SHEER_CPU_GPU inline Ray SpawnedRay(const ShadingScene& scene, const TriangleView& tris, Vec3 d, const Hit& hit,
+                                    int lobe, Vec3* lobe_weight) {
+  SurfacePoint sp = MakeSurfacePoint(tris, hit);
+  return LobeRay(sp, Specular(scene.materials[sp.material], sp.frame.ToLocal(-d)), lobe, lobe_weight);
 }
 
 // Steps 3 and 4: flags the reflection and transmission rays worth tracing, two candidates per ray.
@@ -142,13 +182,17 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
                 float min_path_weight, const Vec3* direction, const Vec3* weight, const Hit* hit, uint32_t* flags) {
   ParallelFor<B>("tracer.flag_spawns", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t r = begin + uint32_t(i);
+    if (hit[r].tri == kNoTriangle) {
+      flags[2 * i] = flags[2 * i + 1] = 0u;
+      return;
+    }
+    // One surface point and one pair of specular lobes for both candidates
+    SurfacePoint sp = MakeSurfacePoint(tris, hit[r]);
+    SpecularLobes lobes = Specular(scene.materials[sp.material], sp.frame.ToLocal(-direction[r]));
     for (int lobe = 0; lobe < 2; ++lobe) {
-      bool keep = false;
-      if (hit[r].tri != kNoTriangle) {
-        Vec3 lobe_weight;
-        Ray ray = SpawnedRay(scene, tris, direction[r], hit[r], lobe, &lobe_weight);
-        keep = MaxComponent(weight[r] * lobe_weight) >= min_path_weight && IsFinite(ray.d);
-      }
+      Vec3 lobe_weight;
+      Ray ray = LobeRay(sp, lobes, lobe, &lobe_weight);
+      bool keep = MaxComponent(weight[r] * lobe_weight) >= min_path_weight && IsFinite(ray.d);
       flags[2 * i + lobe] = keep ? 1u : 0u;
     }
   });
@@ -175,7 +219,10 @@ void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t b
 template <class B>
 void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris, uint32_t count,
                const Vec3* direction, const Vec3* weight, const Hit* hit, Vec3* radiance) {
-  ParallelFor<B>("tracer.shade", count, [=] SHEER_CPU_GPU(int64_t r) {
+  RayScatter scatter = MakeRayScatter(count);
+  ParallelFor<B>("tracer.shade", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
+    uint32_t r = scatter(i);
+    if (r == count) return;
     Vec3 L = hit[r].tri == kNoTriangle ? Sky(scene, direction[r]) : ShadeHit(scene, tree, tris, direction[r], hit[r]);
     radiance[r] = weight[r] * L;
   });
