@@ -141,7 +141,6 @@ SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float 
   Entry stack[kTraversalStackSize];
   int sp = 0;
   uint32_t node = 0;
-  Vec3 inv_d(1.0f / ray.d.x, 1.0f / ray.d.y, 1.0f / ray.d.z);
   for (;;) {
     KdNode n = tree.nodes[node];
     if (counters) counters->nodes++;
@@ -162,7 +161,7 @@ SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float 
         }
         continue;
       }
-      float t_split = (split - o) * inv_d[a];
+      float t_split = (split - o) / d;
       bool below_first = o < split || (o == split && d < 0);
       uint32_t near_child = below_first ? left : right, far_child = below_first ? right : left;
       if (t_split <= 0 || t_split > t1 * (1 + kIntervalSlack)) {
