@@ -269,8 +269,8 @@ uint32_t Expose(uint32_t pixels, float exposure, Vec3* accum) {
 
 template <class B>
 void Tracer<B>::SetScene(const Scene& scene) {
-  materials_ = scene.materials;
-  lights_ = scene.lights;
+  CopyIn(scene.materials, &materials_);
+  CopyIn(scene.lights, &lights_);
   ambient_ = scene.ambient;
 }
 
