@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "app/commands.h"
+#include "app/scene_path.h"
 #include "base/error.h"
 #include "base/parallel.h"
 #include "base/rng.h"
@@ -39,13 +39,6 @@ struct Validation {
   int mismatches = 0;
   double nodes_per_ray = 0, triangles_per_ray = 0;
 };
-
-// scenes/default.json of the source tree.
-std::string DefaultKdtreeScene() {
-  std::string path = std::string(SHEER_SOURCE_DIR) + "/scenes/default.json";
-  if (!std::filesystem::exists(path)) throw Error("the default scene " + path + " was not found; give a scene file");
-  return path;
-}
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -175,7 +168,7 @@ nlohmann::json StatsJson(const KdBuildStats& s, double build_ms, const Validatio
 int Run(const KdtreeOptions& o) {
   ApplyGlobalOptions(o.global);
   BackendKind backend = ChooseBackend(o.global.backend.c_str());
-  std::string path = o.scene.empty() ? DefaultKdtreeScene() : o.scene;
+  std::string path = o.scene.empty() ? DefaultScenePath() : o.scene;
   Scene scene = LoadScene(path);
   Triangles world = WorldTriangles(scene, o.time);
   TriangleBuffers<CpuBackend> buffers;
