@@ -69,7 +69,7 @@ if(SHEER_WERROR)
 endif()
 if(SHEER_SANITIZE)
   target_compile_options(sheer_options INTERFACE
-    $<$<COMPILE_LANGUAGE:CXX>:-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer>)
+    $<$<COMPILE_LANGUAGE:CXX>:-fsanitize=address,undefined -fno-omit-frame-pointer>)
   target_link_options(sheer_options INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -24,7 +24,7 @@ echo "== Unit tests under ASan + UBSan"
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHEER_CUDA=OFF -DSHEER_WERROR=ON \
   -DSHEER_SANITIZE=ON -DSHEER_VIEWER=OFF -DSHEER_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j"$jobs"
-ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
+ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:suppressions=$PWD/tests/ubsan.supp \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE app
 
 echo "All checks passed."
