@@ -141,8 +141,8 @@ void BuildReferenceKdTree(const TriangleView& tris, KdTree<CpuBackend>* tree) {
     prims.push_back({i, b});
   }
   build.Node(prims, root, 0);
-  tree->nodes.assign(build.nodes_.begin(), build.nodes_.end());
-  tree->indices.assign(build.indices_.begin(), build.indices_.end());
+  CopyIn(build.nodes_, &tree->nodes);
+  CopyIn(build.indices_, &tree->indices);
   tree->bounds = root;
   auto end = std::chrono::steady_clock::now();
   KdTreeShape shape =
