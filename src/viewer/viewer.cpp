@@ -355,10 +355,10 @@ float FarDistance(const Camera& camera, const Aabb& bounds) {
   return 2.0f * far;
 }
 
-struct GlfwSession {
+struct GlfwLibrary {
   GLFWwindow* window = nullptr;
   bool imgui = false;
-  ~GlfwSession() {
+  ~GlfwLibrary() {
     if (imgui) {
       ImGui_ImplOpenGL3_Shutdown();
       ImGui_ImplGlfw_Shutdown();
@@ -425,7 +425,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
 
   // Window and OpenGL 3.3 core context
   glfwSetErrorCallback(OnGlfwError);
-  GlfwSession glfw;
+  GlfwLibrary glfw;
   if (!glfwInit())
     throw Error("view: cannot open a display (" + g_glfw_error +
                 "); on a machine without one run it under `xvfb-run -a sheer view`");
