@@ -26,8 +26,8 @@ constexpr uint32_t kMaxBadSplits = 3;
 // its nodes become leaves (each level at most doubles the references, so memory stays bounded).
 constexpr uint32_t kMaxReferencesPerTriangle = 4;
 // Per small root, the subtree may use at most this many nodes and leaf references per triangle.
-constexpr uint32_t kSmallNodeBudget = 4;
-constexpr uint32_t kSmallRefBudget = 4;
+constexpr uint32_t kSmallNodeBudget = 8;
+constexpr uint32_t kSmallRefBudget = 8;
 // Build-node kinds: 0..2 interior split axis, 3 handed to the small stage.
 constexpr uint32_t kSmallRootKind = 3;
 constexpr uint32_t kNoParent = 0xffffffffu;
@@ -96,6 +96,68 @@ SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
   return b.lo[axis] < split || (b.lo[axis] == split && b.hi[axis] == split);
 }
 SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
+
+// Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
+// its sorted candidates: at a candidate its own masks; between two, the lower one's started and
+// above masks (nothing starts or ends in the gap).
+struct PlaneMasks {
+  uint64_t below, above;
+};
+SHEER_CPU_GPU inline PlaneMasks MasksAt(const float* pos, const uint64_t* below, const uint64_t* above,
+                                        const uint64_t* started, int m, uint64_t all, float s) {
+  int k = 0, k_end = m;
+  while (k < k_end) {
+    int mid = (k + k_end) >> 1;
+    if (pos[mid] < s)
+      k = mid + 1;
+    else
+      k_end = mid;
+  }
+  if (k < m && pos[k] == s) return {below[k], above[k]};
+  if (k == 0) return {0, all};
+  return {started[k - 1], above[k - 1]};
+}
+
+// Number of the sorted values v[0..n) below x, or at most x.
+SHEER_CPU_GPU inline int CountBelow(const float* v, int n, float x, bool or_equal) {
+  int k = 0;
+  while (k < n) {
+    int mid = (k + n) >> 1;
+    if (v[mid] < x || (or_equal && v[mid] == x))
+      k = mid + 1;
+    else
+      n = mid;
+  }
+  return k;
+}
+
+SHEER_CPU_GPU inline void InsertSorted(float* v, int n, float x) {
+  int k = n;
+  for (; k > 0 && v[k - 1] > x; --k) v[k] = v[k - 1];
+  v[k] = x;
+}
+
+// The boxes of a small node's clipped triangles along one axis, sorted, to count them on either
+// side of any plane by the classification rule (below: lo < s or flat at s; above: hi > s).
+struct ClippedPlanes {
+  float lo[kLargeNodeSize], hi[kLargeNodeSize], flat[kLargeNodeSize];
+  int n = 0, flat_n = 0;
+
+  SHEER_CPU_GPU void Gather(const Aabb* boxes, uint64_t mask, int axis) {
+    n = flat_n = 0;
+    for (; mask; mask &= mask - 1) {
+      const Aabb& b = boxes[LowestBit(mask)];
+      InsertSorted(lo, n, b.lo[axis]);
+      InsertSorted(hi, n, b.hi[axis]);
+      ++n;
+      if (b.lo[axis] == b.hi[axis]) InsertSorted(flat, flat_n++, b.lo[axis]);
+    }
+  }
+  SHEER_CPU_GPU int Below(float s) const {
+    return CountBelow(lo, n, s, false) + CountBelow(flat, flat_n, s, true) - CountBelow(flat, flat_n, s, false);
+  }
+  SHEER_CPU_GPU int Above(float s) const { return n - CountBelow(hi, n, s, true); }
+};
 
 }  // namespace zhou
 
@@ -430,7 +492,7 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
-void SmallNodeStage(ZhouBuffers<B>& z) {
+void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
   uint32_t roots = uint32_t(z.sr_cell.size());
   z.sr_node_budget.resize(roots + 1);
   z.sr_ref_budget.resize(roots + 1);
@@ -478,6 +540,7 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
     constexpr int kAxisCandidates = 2 * kLargeNodeSize;
     float cand_pos[3 * kAxisCandidates];
     uint64_t cand_owner[3 * kAxisCandidates], cand_below[3 * kAxisCandidates], cand_above[3 * kAxisCandidates];
+    uint64_t cand_started[3 * kAxisCandidates];
     int cand_count[3];
     const Aabb* boxes = sref_box + first;
     uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
@@ -522,26 +585,45 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
         started |= s_k;
         ended |= e_k;
         ends[k] = all & ~ended;
+        cand_started[axis * kAxisCandidates + k] = started;
       }
     }
-    // Depth-first over the subtree, preorder; the right child's index is patched into its parent
+    // Depth-first over the subtree, preorder; the right child's index is patched into its parent.
+    // `clipped`: the triangles whose small-root box leaves the cell (perfect splits clip them to it)
     struct Item {
-      uint64_t set;
+      uint64_t set, clipped;
       Aabb cell;
       uint32_t depth, parent;
     };
     Item stack[kMaxTreeDepth + 4];
+    Aabb exact[kLargeNodeSize];
+    ClippedPlanes planes;
     int sp = 0;
-    stack[sp++] = {all, sr_cell[r], sr_depth[r], kNoParent};
+    stack[sp++] = {all, 0, sr_cell[r], sr_depth[r], kNoParent};
     uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
     while (sp > 0) {
       Item it = stack[--sp];
       uint32_t me = used_nodes++;
       if (it.parent != kNoParent) out_nodes[it.parent].bits |= me << 2;
+      // Perfect splits: each clipped triangle's box is its part inside the cell; one that misses the
+      // cell is dropped
+      for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
+        int j = LowestBit(bits);
+        uint32_t t = sref_tri[first + j];
+        exact[j] = ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], it.cell));
+        if (exact[j].Empty()) {
+          it.set &= ~(uint64_t(1) << j);
+          --pending_refs;
+        }
+      }
+      it.clipped &= it.set;
+      uint64_t plain = it.set & ~it.clipped;
       int count = Popcount(it.set);
-      // Eq. (6): SAH(x) = C_ts + (|L & set| A_L + |R & set| A_R) / A, candidates strictly inside
+      // Eq. (6): SAH(x) = C_ts + (|L & set| A_L + |R & set| A_R) / A, candidates strictly inside:
+      // the planes of the triangles inside the cell, then those of the clipped triangles' boxes
       float best = kIntersectCost * float(count);
-      int best_c = -1;
+      int best_axis = -1;
+      float best_s = 0;
       int best_below = 0, best_above = 0;
       float area = it.cell.SurfaceArea();
       if (count > 0 && area > 0 && it.depth < uint32_t(kMaxTreeDepth)) {
@@ -551,6 +633,19 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
           int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
           float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
           float lo = it.cell.lo[axis], hi = it.cell.hi[axis];
+          planes.Gather(exact, it.clipped, axis);
+          auto score = [&](float s, int nb, int na) {
+            float area_below = 2 * (face + perimeter * (s - lo));
+            float area_above = 2 * (face + perimeter * (hi - s));
+            float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
+            if (cost < best) {
+              best = cost;
+              best_axis = axis;
+              best_s = s;
+              best_below = nb;
+              best_above = na;
+            }
+          };
           // The first plane above the cell's lower face, by bisection
           const float* pos = cand_pos + axis * kAxisCandidates;
           int k0 = 0, k1 = cand_count[axis];
@@ -565,37 +660,51 @@ void SmallNodeStage(ZhouBuffers<B>& z) {
             int c = axis * kAxisCandidates + k;
             float s = cand_pos[c];
             if (!(s < hi)) break;
-            if (!(cand_owner[c] & it.set)) continue;
-            float area_below = 2 * (face + perimeter * (s - lo));
-            float area_above = 2 * (face + perimeter * (hi - s));
-            int nb = Popcount(cand_below[c] & it.set), na = Popcount(cand_above[c] & it.set);
-            float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
-            if (cost < best) {
-              best = cost;
-              best_c = c;
-              best_below = nb;
-              best_above = na;
+            if (!(cand_owner[c] & plain)) continue;
+            int nb = Popcount(cand_below[c] & plain), na = Popcount(cand_above[c] & plain);
+            if (planes.n > 0) {
+              nb += planes.Below(s);
+              na += planes.Above(s);
             }
+            score(s, nb, na);
+          }
+          for (int q = 0; q < 2 * planes.n; ++q) {
+            const float* plane = q < planes.n ? planes.lo + q : planes.hi + (q - planes.n);
+            float s = *plane;
+            if (!(s > lo && s < hi) || (q != 0 && q != planes.n && s == plane[-1])) continue;
+            PlaneMasks pm = MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
+                                    cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates,
+                                    cand_count[axis], all, s);
+            score(s, Popcount(pm.below & plain) + planes.Below(s), Popcount(pm.above & plain) + planes.Above(s));
           }
         }
       }
       // Keep within the root's slot: nodes emitted + pending + two children, references likewise
-      if (best_c >= 0 && (used_nodes + uint32_t(sp) + 2 > max_nodes ||
-                          pending_refs - uint32_t(count) + uint32_t(best_below + best_above) > max_refs))
-        best_c = -1;
-      if (best_c < 0) {
+      if (best_axis >= 0 && (used_nodes + uint32_t(sp) + 2 > max_nodes ||
+                             pending_refs - uint32_t(count) + uint32_t(best_below + best_above) > max_refs))
+        best_axis = -1;
+      if (best_axis < 0) {
         out_nodes[me] = KdNode::Leaf(uint32_t(count), used_refs);
         for (uint64_t bits = it.set; bits; bits &= bits - 1) out_refs[used_refs++] = sref_tri[first + LowestBit(bits)];
         continue;
       }
-      int axis = best_c / kAxisCandidates;
-      float s = cand_pos[best_c];
+      int axis = best_axis;
+      float s = best_s;
       out_nodes[me] = KdNode::Interior(axis, s, 0);
       Aabb cell_below = ChildCell(it.cell, axis, s, 0), cell_above = ChildCell(it.cell, axis, s, 1);
-      uint64_t set_below = it.set & cand_below[best_c], set_above = it.set & cand_above[best_c];
-      pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
-      stack[sp++] = {set_above, cell_above, it.depth + 1, me};
-      stack[sp++] = {set_below, cell_below, it.depth + 1, kNoParent};
+      PlaneMasks pm =
+          MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
+                  cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates, cand_count[axis], all, s);
+      uint64_t set_below = pm.below & plain, set_above = pm.above & plain;
+      uint64_t clipped = it.clipped | (set_below & set_above);
+      for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
+        int j = LowestBit(bits);
+        if (GoesBelow(exact[j], axis, s)) set_below |= uint64_t(1) << j;
+        if (GoesAbove(exact[j], axis, s)) set_above |= uint64_t(1) << j;
+      }
+      pending_refs += uint32_t(best_below + best_above) - uint32_t(count);
+      stack[sp++] = {set_above, set_above & clipped, cell_above, it.depth + 1, me};
+      stack[sp++] = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent};
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;
@@ -765,7 +874,7 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   }
   auto t_large = Clock::now();
 
-  SmallNodeStage<B>(z);
+  SmallNodeStage<B>(tris, z);
   auto t_small = Clock::now();
 
   OutputStage<B>(z, tree);

@@ -5,6 +5,7 @@
 
 #include "base/parallel.h"
 #include "kdtree/kdtree.h"
+#include "kdtree/synthetic.h"
 #include "kdtree/traverse.h"
 #include "kdtree_test_util.h"
 #include "scene/load.h"
@@ -212,26 +213,28 @@ TEST(KdTree, RebuildReusesBuffersAndGivesTheSameTree) {
   for (size_t i = 0; i < first.size(); ++i) ASSERT_EQ(first[i].bits, tree.nodes[i].bits);
 }
 
-// Zhou's SAH cost relative to the reference SAH tree on the test scenes (printed for the report).
+// Nodes visited plus triangles tested per ray, the traversal cost `sheer kdtree --validate` reports.
+double TraversalCostPerRay(const KdTree<CpuBackend>& tree, const TriangleView& tris, const std::vector<Ray>& rays) {
+  TraversalCounters counters;
+  for (const Ray& ray : rays) {
+    Hit hit;
+    IntersectClosest(tree.View(), tris, ray, 0, kInfinity, &hit, &counters);
+  }
+  return double(counters.nodes + counters.triangles) / double(rays.size());
+}
+
+// The Zhou tree against the reference SAH tree: SAH cost within 1.10x and traversal cost within
+// 1.15x on the synthetic scenes and the models (printed for the report; the default scene is
+// checked through `sheer kdtree` in cmd_kdtree_test.cpp).
 TEST(KdTree, ZhouSahCostIsCloseToTheReference) {
   std::vector<std::pair<std::string, Triangles>> scenes;
-  {
-    Triangles t;
-    AddGrid(&t, Vec3(-1, 0, 0), Vec3(2, 0, 0), Vec3(0, 2.2f, 0), 100, 64);
-    scenes.push_back({"flat curtain 12.6k", t});
-  }
-  {
-    Triangles t;
-    Rng rng(14);
-    for (int i = 0; i < 10000; ++i) {
-      Vec3 c = RandomIn(rng, Aabb(Vec3(-5), Vec3(5)));
-      float size = 0.05f + 0.5f * rng.Uniform() * rng.Uniform();
-      AddTriangle(&t, c + RandomDirection(rng) * size, c + RandomDirection(rng) * size,
-                  c + RandomDirection(rng) * size);
-    }
-    scenes.push_back({"random soup 10k", t});
-  }
-  for (const char* name : {"cornell-box/CornellBox-Sphere.obj", "holodeck/holodeck.obj"}) {
+  for (const std::string& name : SyntheticSceneNames()) scenes.push_back({name, SyntheticScene(name)});
+  for (const char* name :
+       {"cornell-box/CornellBox-Original.obj", "cornell-box/CornellBox-Sphere.obj", "cornell-box/CornellBox-Glossy.obj",
+        "cornell-box/CornellBox-Glossy-Floor.obj", "cornell-box/CornellBox-Mirror.obj",
+        "cornell-box/CornellBox-Water.obj", "cornell-box/CornellBox-Empty-CO.obj",
+        "cornell-box/CornellBox-Empty-RG.obj", "cornell-box/CornellBox-Empty-Squashed.obj",
+        "cornell-box/CornellBox-Empty-White.obj", "cornell-box/water.obj", "holodeck/holodeck.obj"}) {
     std::string path = ModelPath(name);
     if (!path.empty()) scenes.push_back({name, LoadScene(path).triangles});
   }
@@ -239,11 +242,16 @@ TEST(KdTree, ZhouSahCostIsCloseToTheReference) {
     TestMesh mesh(t);
     Built b = BuildBoth(mesh);
     double ratio = b.zhou.stats.sah_cost / b.reference.stats.sah_cost;
-    std::printf("[ sah      ] %-36s zhou %.2f reference %.2f ratio %.3f\n", name.c_str(), b.zhou.stats.sah_cost,
-                b.reference.stats.sah_cost, ratio);
-    // Curtain-like and soup scenes meet the 1.10 target; on the small models the median splits of the
-    // large-node stage and the unclipped small-stage candidates cost about 12-15 % (docs/kdtree.md)
-    EXPECT_LT(ratio, name.find(".obj") == std::string::npos ? 1.10 : 1.20) << name;
+    std::vector<Ray> rays = TestRays(t, 2000, 1000, 14);
+    double zhou_cost = TraversalCostPerRay(b.zhou, mesh.View(), rays);
+    double reference_cost = TraversalCostPerRay(b.reference, mesh.View(), rays);
+    std::printf("[ sah      ] %-42s sah %.2f / %.2f = %.3f, per ray %.2f / %.2f = %.3f\n", name.c_str(),
+                b.zhou.stats.sah_cost, b.reference.stats.sah_cost, ratio, zhou_cost, reference_cost,
+                zhou_cost / reference_cost);
+    // Two models miss the targets by the median splits of the large-node stage (docs/kdtree.md)
+    bool known_gap = name == "holodeck/holodeck.obj" || name == "cornell-box/CornellBox-Sphere.obj";
+    EXPECT_LT(ratio, known_gap ? 1.14 : 1.10) << name;
+    EXPECT_LT(zhou_cost, (known_gap ? 1.20 : 1.15) * reference_cost) << name;
   }
 }
 

@@ -1,0 +1,74 @@
+#include "kdtree/synthetic.h"
+
+#include "base/error.h"
+#include "base/rng.h"
+
+namespace sheer {
+
+namespace {
+
+void AddTriangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c) {
+  Vec3 n = Cross(b - a, c - a);
+  n = LengthSquared(n) > 0 ? Normalize(n) : Vec3(0, 0, 1);
+  t->push_back(a, b, c, n, n, n, 0);
+}
+
+// A grid of quads (two triangles each) spanning origin + [0,1]^2 along edges u and v.
+void AddGrid(Triangles* t, Vec3 origin, Vec3 u, Vec3 v, int nu, int nv) {
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      Vec3 p00 = origin + u * (float(i) / nu) + v * (float(j) / nv);
+      Vec3 p10 = origin + u * (float(i + 1) / nu) + v * (float(j) / nv);
+      Vec3 p01 = origin + u * (float(i) / nu) + v * (float(j + 1) / nv);
+      Vec3 p11 = origin + u * (float(i + 1) / nu) + v * (float(j + 1) / nv);
+      AddTriangle(t, p00, p10, p11);
+      AddTriangle(t, p00, p11, p01);
+    }
+}
+
+Vec3 RandomDirection(Rng& rng) {
+  for (;;) {
+    Vec3 d(2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1);
+    float l = LengthSquared(d);
+    if (l > 1e-4f && l <= 1) return d / std::sqrt(l);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> SyntheticSceneNames() { return {"flat", "soup", "coplanar"}; }
+
+Triangles SyntheticScene(const std::string& name) {
+  Triangles t;
+  if (name == "flat") {
+    // A curtain of 12.8k triangles lying flat in the plane z = 0
+    AddGrid(&t, Vec3(-1, 0, 0), Vec3(2, 0, 0), Vec3(0, 2.2f, 0), 100, 64);
+  } else if (name == "soup") {
+    // 10k triangles of random sizes and orientations in a 10 m cube
+    Rng rng(14);
+    for (int i = 0; i < 10000; ++i) {
+      Vec3 c(10 * rng.Uniform() - 5, 10 * rng.Uniform() - 5, 10 * rng.Uniform() - 5);
+      float size = 0.05f + 0.5f * rng.Uniform() * rng.Uniform();
+      AddTriangle(&t, c + RandomDirection(rng) * size, c + RandomDirection(rng) * size,
+                  c + RandomDirection(rng) * size);
+    }
+  } else if (name == "coplanar") {
+    // Two touching unit cubes whose faces are 24 x 24 grids: coplanar triangles sharing edges, and
+    // the shared face twice
+    for (float x0 : {0.0f, 1.0f}) {
+      AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), 24, 24);
+      AddGrid(&t, Vec3(x0, 0, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), 24, 24);
+      AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 24, 24);
+      AddGrid(&t, Vec3(x0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 24, 24);
+      AddGrid(&t, Vec3(x0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 24, 24);
+      AddGrid(&t, Vec3(x0 + 1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 24, 24);
+    }
+  } else {
+    std::string known;
+    for (const std::string& n : SyntheticSceneNames()) known += (known.empty() ? "" : ", ") + n;
+    throw Error("unknown synthetic scene '" + name + "' (known: " + known + ")");
+  }
+  return t;
+}
+
+}  // namespace sheer
