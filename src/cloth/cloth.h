@@ -70,6 +70,8 @@ class ClothSimulation {
   // Advances the fixed simulation clock by dt seconds (whole 1/60 s steps of `substeps` substeps;
   // a remainder waits for the next call), so the motion does not depend on the frame rate.
   void Step(float dt);
+  // A new mean wind speed (m/s, [0, 100]) from the next step on; the motion so far is kept.
+  void SetWindSpeed(float speed);
   // 2 x (columns - 1) x (rows - 1).
   uint32_t TriangleCount() const { return uint32_t(2 * (config_.nx - 1) * (config_.ny - 1)); }
   // Writes the curtain's world-space triangles, with smooth area-weighted vertex normals, into

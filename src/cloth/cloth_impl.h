@@ -386,7 +386,7 @@ void ClothSimulation<B>::Init(const Scene& scene) {
   g.sliding_rings = d.sliding_rings;
   g.tethers = d.tethers;
   g.wall_z = d.rod_start.z - d.wall_gap;
-  g.wind_direction = w.speed > 0 ? Normalize(w.direction) : Vec3(0, 0, 1);
+  g.wind_direction = Length(w.direction) > 0 ? Normalize(w.direction) : Vec3(0, 0, 1);
   g.wind_speed = w.speed;
   g.gust_strength = w.gust_strength;
   g.gust_period = w.gust_period;
@@ -425,6 +425,12 @@ void ClothSimulation<B>::Step(float dt) {
     pending_ -= kClothStep;
     Advance();
   }
+}
+
+template <class B>
+void ClothSimulation<B>::SetWindSpeed(float speed) {
+  if (!(speed >= 0 && speed <= 100)) throw Error("wind speed must be in [0, 100] m/s, got " + std::to_string(speed));
+  config_.wind_speed = speed;
 }
 
 template <class B>

@@ -225,6 +225,27 @@ TEST(Cloth, BillowsFartherInStrongerWind) {
   }
 }
 
+TEST(Cloth, NewWindSpeedKeepsTheMotionAndTakesEffectFromTheNextStep) {
+  Scene scene = CurtainScene(24, 20, 0.0f);
+  Cloth still, windy;
+  still.Init(scene);
+  windy.Init(scene);
+  still.Step(0.5f);
+  windy.Step(0.5f);
+  windy.SetWindSpeed(3.0f);
+  // Nothing restarts: the same particles and clock as the curtain left in still air
+  EXPECT_EQ(windy.StepCount(), still.StepCount());
+  std::vector<Vec3> a = still.Positions(), b = windy.Positions();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(Length(a[i] - b[i]), 0.0f) << "particle " << i;
+  still.Step(1.0f);
+  windy.Step(1.0f);
+  EXPECT_GT(MeanDisplacementAlong(windy, scene.wind.direction),
+            MeanDisplacementAlong(still, scene.wind.direction) + 0.02f);
+  EXPECT_THROW(windy.SetWindSpeed(-1.0f), Error);
+  EXPECT_THROW(windy.SetWindSpeed(std::nanf("")), Error);
+}
+
 TEST(Cloth, WrittenNormalsAreUnitAndFaceWithTheirTriangles) {
   Scene scene = CurtainScene(20, 16, 1.5f);
   Cloth cloth;
