@@ -6,6 +6,7 @@
 
 #include <chrono>
 
+#include "base/error.h"
 #include "render/frame_loop.h"
 #include "render/tracer_impl.h"
 
@@ -52,6 +53,7 @@ void FrameLoop<B>::Refresh() {
 template <class B>
 void FrameLoop<B>::Build() {
   builder_.Build(tris_.View(), &tree_);
+  timings.kd_nodes = uint32_t(tree_.nodes.size());
 }
 
 template <class B>
@@ -84,11 +86,17 @@ void FrameLoop<B>::Render(const Camera& camera, Image* out) {
   timings.nonfinite_pixels = tracer_.timings.nonfinite_pixels;
 }
 
-// The Renderer of one backend: the frame loop behind the host interface.
+// The Renderer of one backend: the frame loop behind the host interface. It keeps the scene's
+// materials, lights and ambient light (not its triangles) for material edits.
 template <class B>
 class RendererOn final : public Renderer {
  public:
-  explicit RendererOn(const Scene& scene) { loop_.Init(scene, scene.render); }
+  explicit RendererOn(const Scene& scene) {
+    loop_.Init(scene, scene.render);
+    shading_.materials = scene.materials;
+    shading_.lights = scene.lights;
+    shading_.ambient = scene.ambient;
+  }
   BackendKind Backend() const override { return B::kKind; }
   void Step(float dt) override { loop_.Step(dt); }
   void Render(const Camera& camera, Image* out) override { loop_.Render(camera, out); }
@@ -99,6 +107,14 @@ class RendererOn final : public Renderer {
   }
   void SetTraceDepth(int depth) override { loop_.settings.trace_depth = depth; }
   void SetExposure(float exposure) override { loop_.settings.exposure = exposure; }
+  void SetWindSpeed(float speed) override {
+    if (loop_.HasCurtain()) loop_.Cloth().SetWindSpeed(speed);
+  }
+  void SetMaterial(uint32_t index, const Material& material) override {
+    if (index >= shading_.materials.size()) throw Error("material " + std::to_string(index) + " does not exist");
+    shading_.materials[index] = material;
+    loop_.FrameTracer().SetScene(shading_);
+  }
   uint32_t TriangleCount() const override { return uint32_t(loop_.Triangles().size()); }
   Triangles CopyTriangles() const override {
     const TriangleBuffers<B>& t = loop_.Triangles();
@@ -115,6 +131,12 @@ class RendererOn final : public Renderer {
     thrust::copy(t.material.begin(), t.material.end(), out.material.begin());
     return out;
   }
+  void CopyTree(std::vector<KdNode>* nodes, Aabb* bounds) const override {
+    const KdTree<B>& tree = loop_.Tree();
+    nodes->resize(tree.nodes.size());
+    thrust::copy(tree.nodes.begin(), tree.nodes.end(), nodes->begin());
+    *bounds = tree.bounds;
+  }
   std::vector<RayBatch> CapturedRays() const override { return loop_.FrameTracer().CapturedRays(); }
   double TraceBatch(const RayBatch& rays, HitDistances* t) override {
     return loop_.FrameTracer().TraceBatch(loop_.Tree().View(), loop_.Triangles().View(), rays, t);
@@ -122,6 +144,7 @@ class RendererOn final : public Renderer {
 
  private:
   FrameLoop<B> loop_;
+  Scene shading_;
 };
 
 }  // namespace sheer

@@ -21,6 +21,7 @@ struct FrameTimings {
   double shade_ms = 0;    // lights, shadow rays, ambient
   double resolve_ms = 0;  // levels summed into pixels, exposure, copy out
   uint64_t rays = 0;      // rays traced in the last Render (camera and secondary)
+  uint32_t kd_nodes = 0;  // nodes of the current kd-tree
   uint32_t nonfinite_pixels = 0;
 };
 
@@ -36,9 +37,14 @@ class Renderer {
   virtual void SetResolution(int width, int height) = 0;
   virtual void SetTraceDepth(int depth) = 0;
   virtual void SetExposure(float exposure) = 0;
+  // Live edits that reach the next Step or Render without restarting the cloth: the mean wind
+  // speed (m/s; nothing without a curtain) and one of the scene's materials.
+  virtual void SetWindSpeed(float speed) = 0;
+  virtual void SetMaterial(uint32_t index, const Material& material) = 0;
   virtual uint32_t TriangleCount() const = 0;
-  // Host copies of the current world triangles (room and curtain), for views and tools.
+  // Host copies of the current world triangles (room and curtain) and kd-tree, for views and tools.
   virtual Triangles CopyTriangles() const = 0;
+  virtual void CopyTree(std::vector<KdNode>* nodes, Aabb* bounds) const = 0;
   // Every trace level of the last Render's last tile, for tracing them again elsewhere.
   virtual std::vector<RayBatch> CapturedRays() const = 0;
   // Closest hits of a batch through the current kd-tree; returns the milliseconds of the trace.

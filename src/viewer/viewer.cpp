@@ -18,8 +18,8 @@
 #include "base/error.h"
 #include "base/image.h"
 #include "bsdf/params.h"
+#include "render/renderer.h"
 #include "viewer/fly_camera.h"
-#include "viewer/frame_source.h"
 #include "viewer/gl_canvas.h"
 #include "viewer/kdtree_view.h"
 
@@ -79,7 +79,7 @@ double MillisecondsSince(Clock::time_point start) {
 struct ViewerState {
   Scene scene;
   ViewerOptions options;
-  std::unique_ptr<FrameSource> source;
+  std::unique_ptr<Renderer> renderer;
   Camera camera;
   RenderSettings render;
   float move_step = 0.1f;
@@ -100,6 +100,8 @@ struct ViewerState {
   Viewport traced_viewport, kdtree_viewport;
   Image image;
   Triangles triangles;
+  std::vector<KdNode> nodes;
+  Aabb tree_bounds;
   std::vector<KdNodeBox> boxes;
   KdViewGeometry geometry;
   double fps = 0;
@@ -107,13 +109,13 @@ struct ViewerState {
 };
 
 void SwitchBackend(ViewerState* s) {
-  BackendKind wanted = s->source->Backend() == BackendKind::kCuda ? BackendKind::kCpu : BackendKind::kCuda;
+  BackendKind wanted = s->renderer->Backend() == BackendKind::kCuda ? BackendKind::kCpu : BackendKind::kCuda;
   BackendKind kind = ChooseBackend(BackendName(wanted));
   s->status = kind == wanted
                   ? std::string("switched to ") + BackendName(kind)
                   : std::string(BackendName(wanted)) + " is not available here; staying on " + BackendName(kind);
-  if (kind == s->source->Backend()) return;
-  s->source = MakeFrameSource(kind, s->scene);
+  if (kind == s->renderer->Backend()) return;
+  s->renderer = MakeRenderer(kind, s->scene);
 }
 
 void HandleKey(ViewerState* s, int key, int mods) {
@@ -156,12 +158,12 @@ void HandleKey(ViewerState* s, int key, int mods) {
     case GLFW_KEY_EQUAL:
     case GLFW_KEY_KP_ADD:
       s->scene.wind.speed += 0.25f;
-      s->source->SetWindSpeed(s->scene.wind.speed);
+      s->renderer->SetWindSpeed(s->scene.wind.speed);
       break;
     case GLFW_KEY_MINUS:
     case GLFW_KEY_KP_SUBTRACT:
       s->scene.wind.speed = std::max(0.0f, s->scene.wind.speed - 0.25f);
-      s->source->SetWindSpeed(s->scene.wind.speed);
+      s->renderer->SetWindSpeed(s->scene.wind.speed);
       break;
     case GLFW_KEY_LEFT_BRACKET:
       s->render.trace_depth = std::max(0, s->render.trace_depth - 1);
@@ -244,7 +246,7 @@ void OnCursor(GLFWwindow* window, double x, double y) {
 // The ray through pixel (x, y) of the traced image and the distance to what it hits.
 void PickPixel(ViewerState* s, float x, float y) {
   s->pick.ray = CameraRay(s->camera, s->render.width, s->render.height, x, y);
-  s->source->CopyTriangles(&s->triangles);
+  s->triangles = s->renderer->CopyTriangles();
   s->pick.t_hit = ClosestHitDistance(s->triangles, s->pick.ray);
   s->pick.valid = true;
 }
@@ -280,20 +282,21 @@ bool WovenMaterialControls(Material* m) {
   return changed;
 }
 
-void Panel(ViewerState* s, const ViewerTimings& t) {
+void Panel(ViewerState* s, const FrameTimings& t) {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(kPanelWidth, ImGui::GetIO().DisplaySize.y));
   ImGui::Begin("Sheer", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImGui::PushItemWidth(kPanelWidth * 0.5f);
-  ImGui::Text("%s backend, %u triangles, %u kd-tree nodes", BackendName(s->source->Backend()), t.triangles, t.kd_nodes);
+  ImGui::Text("%s backend, %u triangles, %u kd-tree nodes", BackendName(s->renderer->Backend()),
+              s->renderer->TriangleCount(), t.kd_nodes);
   ImGui::Text("%.2f fps  (%dx%d, depth %d)", s->fps, s->render.width, s->render.height, s->render.trace_depth);
-  ImGui::Text("cloth %.1f ms  build %.1f ms", t.cloth_ms, t.build_ms);
-  ImGui::Text("trace %.1f ms  shade %.1f ms", t.trace_ms, t.shade_ms);
+  ImGui::Text("cloth %.1f ms  build %.1f ms", t.cloth_ms + t.refresh_ms, t.build_ms);
+  ImGui::Text("trace %.1f ms  shade %.1f ms", t.trace_ms, t.shade_ms + t.resolve_ms);
   if (!s->status.empty()) ImGui::TextUnformatted(s->status.c_str());
   if (ImGui::CollapsingHeader("Frame", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Checkbox("pause cloth (P)", &s->paused);
     if (ImGui::SliderFloat("wind m/s (+ -)", &s->scene.wind.speed, 0.0f, 10.0f))
-      s->source->SetWindSpeed(s->scene.wind.speed);
+      s->renderer->SetWindSpeed(s->scene.wind.speed);
     ImGui::SliderInt("trace depth ([ ])", &s->render.trace_depth, 0, 16);
   }
   if (ImGui::CollapsingHeader("kd-tree view", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -320,7 +323,7 @@ void Panel(ViewerState* s, const ViewerTimings& t) {
       }
       Material& m = s->scene.materials[size_t(s->selected_material)];
       if (WovenMaterialControls(&m) && ValidateMaterial(m).empty())
-        s->source->SetMaterial(uint32_t(s->selected_material), m);
+        s->renderer->SetMaterial(uint32_t(s->selected_material), m);
     }
   }
   if (ImGui::CollapsingHeader("Keys")) ImGui::TextUnformatted(ViewerKeyHelp());
@@ -452,7 +455,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
   glfw.imgui = true;
 
   GlCanvas canvas;
-  s->source = MakeFrameSource(ChooseBackend(options.backend.c_str()), scene);
+  s->renderer = MakeRenderer(ChooseBackend(options.backend.c_str()), scene);
   if (options.pick) PickPixel(s, options.pick_x, options.pick_y);
   for (int key : injected) HandleKey(s, key, 0);
 
@@ -469,7 +472,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
       glfwWaitEventsTimeout(0.1);
       continue;
     }
-    if (!s->paused) s->source->Step(dt);
+    if (!s->paused) s->renderer->Step(dt);
     int window_width, window_height;
     glfwGetWindowSize(glfw.window, &window_width, &window_height);
     int panel_width = s->panel ? int(kPanelWidth * width / std::max(1, window_width)) : 0;
@@ -478,13 +481,16 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
 
     // Traced frame
     if (s->traced_viewport.width > 0) {
-      s->source->Render(s->camera, s->render, &s->image);
+      s->renderer->SetResolution(s->render.width, s->render.height);
+      s->renderer->SetTraceDepth(s->render.trace_depth);
+      s->renderer->Render(s->camera, &s->image);
       canvas.UploadImage(s->image);
     }
     // kd-tree view of the tree rebuilt this frame
     if (s->kdtree_viewport.width > 0) {
-      s->source->CopyTriangles(&s->triangles);
-      s->source->CopyNodeBoxes(&s->boxes);
+      s->triangles = s->renderer->CopyTriangles();
+      s->renderer->CopyTree(&s->nodes, &s->tree_bounds);
+      KdNodeBoxes(s->nodes.data(), uint32_t(s->nodes.size()), s->tree_bounds, &s->boxes);
       BuildKdViewGeometry(s->triangles, s->scene.materials, s->boxes, s->filter, s->pick, s->scene.lights, bounds,
                           &s->geometry);
       canvas.UploadKdView(s->geometry);
@@ -493,7 +499,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    if (s->panel) Panel(s, s->source->Timings());
+    if (s->panel) Panel(s, s->renderer->Timings());
     ImGui::Render();
 
     canvas.Clear(width, height);
@@ -520,7 +526,7 @@ int RunViewer(const Scene& scene, const ViewerOptions& options) {
   }
   if (frame > 0)
     std::printf("sheer view: %d frames, %.1f ms per frame (%.2f fps) on the %s backend\n", frame, total_ms / frame,
-                1000.0 * frame / total_ms, BackendName(s->source->Backend()));
+                1000.0 * frame / total_ms, BackendName(s->renderer->Backend()));
   return 0;
 }
 
