@@ -4,6 +4,8 @@
 
 #include <thrust/copy.h>
 #include <thrust/functional.h>
+#include <thrust/iterator/counting_iterator.h>
+#include <thrust/iterator/transform_iterator.h>
 #include <thrust/reduce.h>
 #include <thrust/scan.h>
 
@@ -97,6 +99,53 @@ SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
 }
 SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
 
+// Binned SAH of a large node along its split axis: the triangles below and above each of
+// kLargeBins - 1 planes evenly spaced over the tight box; the middle plane is the spatial median.
+constexpr int kLargeBins = 16;
+constexpr int kLargePlanes = kLargeBins - 1;
+constexpr int kMedianPlane = kLargeBins / 2 - 1;
+
+SHEER_CPU_GPU inline float BinPlane(const Aabb& tight, int axis, int q) {
+  if (q == kMedianPlane) return 0.5f * (tight.lo[axis] + tight.hi[axis]);
+  return tight.lo[axis] + (tight.hi[axis] - tight.lo[axis]) * (float(q + 1) / float(kLargeBins));
+}
+
+struct BinCounts {
+  uint32_t below[kLargePlanes], above[kLargePlanes];
+};
+struct BinCountsPlus {
+  SHEER_CPU_GPU BinCounts operator()(const BinCounts& a, const BinCounts& b) const {
+    BinCounts c;
+    for (int q = 0; q < kLargePlanes; ++q) {
+      c.below[q] = a.below[q] + b.below[q];
+      c.above[q] = a.above[q] + b.above[q];
+    }
+    return c;
+  }
+};
+
+// One reference's sides of its node's planes (none where the node cuts off empty space).
+struct ReferenceBinCounts {
+  const uint32_t* ref_node;
+  const Aabb* ref_box;
+  const uint32_t* act_axis;
+  const uint32_t* act_cut;
+  const Aabb* act_tight;
+  const Aabb* act_cell;
+  SHEER_CPU_GPU BinCounts operator()(uint32_t k) const {
+    BinCounts c;
+    uint32_t i = ref_node[k];
+    int axis = int(act_axis[i]);
+    Aabb tight = Intersection(act_tight[i], act_cell[i]), b = ref_box[k];
+    for (int q = 0; q < kLargePlanes; ++q) {
+      float s = BinPlane(tight, axis, q);
+      c.below[q] = act_cut[i] == 0 && GoesBelow(b, axis, s);
+      c.above[q] = act_cut[i] == 0 && GoesAbove(b, axis, s);
+    }
+    return c;
+  }
+};
+
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
 // its sorted candidates: at a candidate its own masks; between two, the lower one's started and
 // above masks (nothing starts or ends in the gap).
@@ -177,6 +226,7 @@ struct ZhouBuffers {
   Vector<Aabb> act_tight;
   Vector<uint32_t> act_axis, act_cut;
   Vector<float> act_split;
+  Vector<zhou::BinCounts> act_bins;
   Vector<zhou::ChildCounts> child_counts, child_scan;
   Vector<Aabb> child_cell;
   // Build nodes of the large stage (children allocated in pairs)
@@ -276,17 +326,46 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
         cut = 2;
       }
     }
-    if (cut == 0) {
-      axis = MaxAxis(tight.Extent());
-      split = 0.5f * (tight.lo[axis] + tight.hi[axis]);
-    }
+    if (cut == 0) axis = MaxAxis(tight.Extent());
     act_axis[i] = uint32_t(axis);
     act_cut[i] = cut;
     act_split[i] = split;
     uint32_t id = act_id[i];
     bn_kind[id] = uint32_t(axis);
-    bn_split[id] = split;
     bn_child[id] = child_base + 2 * uint32_t(i);
+  });
+
+  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median)
+  z.act_bins.resize(nodes);
+  ReferenceBinCounts ref_bins{ref_node, ref_box, act_axis, act_cut, act_tight, act_cell};
+  thrust::reduce_by_key(B::Policy(), ref_node, ref_node + refs,
+                        thrust::make_transform_iterator(thrust::counting_iterator<uint32_t>(0), ref_bins),
+                        Data(z.act_keys), Data(z.act_bins), thrust::equal_to<uint32_t>(), BinCountsPlus());
+  const BinCounts* act_bins = Data(z.act_bins);
+  ParallelFor<B>("kdtree.large.sah", nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    float split = act_split[i];
+    if (act_cut[i] == 0) {
+      Aabb cell = act_cell[i];
+      Aabb tight = Intersection(act_tight[i], cell);
+      int axis = int(act_axis[i]);
+      Vec3 ext = cell.Extent();
+      int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
+      float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+      BinCounts c = act_bins[i];
+      float best = 0;
+      for (int k = 0; k < kLargePlanes; ++k) {
+        int q = (kMedianPlane + k) % kLargePlanes;
+        float s = BinPlane(tight, axis, q);
+        float cost = float(c.below[q]) * (face + perimeter * (s - cell.lo[axis])) +
+                     float(c.above[q]) * (face + perimeter * (cell.hi[axis] - s));
+        if (k == 0 || cost < best) {
+          best = cost;
+          split = s;
+        }
+      }
+    }
+    act_split[i] = split;
+    bn_split[act_id[i]] = split;
   });
 
   // Classify references; straddling triangles are clipped to each child cell

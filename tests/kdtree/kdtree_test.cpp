@@ -248,10 +248,8 @@ TEST(KdTree, ZhouSahCostIsCloseToTheReference) {
     std::printf("[ sah      ] %-42s sah %.2f / %.2f = %.3f, per ray %.2f / %.2f = %.3f\n", name.c_str(),
                 b.zhou.stats.sah_cost, b.reference.stats.sah_cost, ratio, zhou_cost, reference_cost,
                 zhou_cost / reference_cost);
-    // Two models miss the targets by the median splits of the large-node stage (docs/kdtree.md)
-    bool known_gap = name == "holodeck/holodeck.obj" || name == "cornell-box/CornellBox-Sphere.obj";
-    EXPECT_LT(ratio, known_gap ? 1.14 : 1.10) << name;
-    EXPECT_LT(zhou_cost, (known_gap ? 1.20 : 1.15) * reference_cost) << name;
+    EXPECT_LT(ratio, 1.10) << name;
+    EXPECT_LT(zhou_cost, 1.15 * reference_cost) << name;
   }
 }
 
