@@ -1,5 +1,5 @@
 // kd-tree build benchmarks: the Zhou builder on a folded, curtain-like grid with a few room boxes
-// at 12.8k, 100k and 1M triangles, and the reference SAH builder at 12.8k.
+// at 12.8k, 100k and 1M triangles, and the reference SAH builder (O(N log N)) at the same sizes.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -80,7 +80,7 @@ void BM_ReferenceBuild(benchmark::State& state) {
   state.counters["triangles"] = double(buffers.size());
   state.counters["sah"] = tree.stats.sah_cost;
 }
-BENCHMARK(BM_ReferenceBuild)->Arg(12800)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReferenceBuild)->Arg(12800)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace sheer
