@@ -1,7 +1,10 @@
 // sheer bench: frames of the full loop (cloth, refresh, build, trace, shade, resolve), timed per
 // stage, with Embree traced on the same rays and built from the same triangles as a peer.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -27,7 +30,29 @@ struct BenchOptions {
   std::string curtain;  // COLUMNSxROWS override of the curtain grid
   std::string peer;
   bool json = false;
+  bool check = false;
 };
+
+// Long-run check: resident memory may grow this much after warm-up.
+constexpr double kMaxResidentGrowthMib = 8;
+
+// Resident set size of this process, from /proc/self/statm.
+double ResidentMib() {
+  long pages = 0, resident = 0;
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+  std::fclose(f);
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// Every corner of every world triangle (room and curtain) is finite.
+bool TrianglesFinite(const Triangles& t) {
+  for (const std::vector<Vec3>* corners : {&t.p0, &t.p1, &t.p2, &t.n0, &t.n1, &t.n2})
+    for (const Vec3& p : *corners)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
+  return true;
+}
 
 // Median, 10th and 90th percentile of a series.
 struct Spread {
@@ -50,6 +75,8 @@ void ApplyCurtainOverride(const std::string& text, Scene* scene) {
   char x = 0;
   if (std::sscanf(text.c_str(), "%d%c%d", &columns, &x, &rows) != 3 || (x != 'x' && x != 'X'))
     throw Error("--curtain takes COLUMNSxROWS (for example 100x64), got '" + text + "'");
+  if (columns < 2 || columns > 2048 || rows < 2 || rows > 2048)
+    throw Error("--curtain: columns and rows must be in [2, 2048], got '" + text + "'");
   if (!scene->curtain.enabled) throw Error("--curtain: the scene " + scene->source + " has no curtain");
   scene->curtain.columns = columns;
   scene->curtain.rows = rows;
@@ -77,7 +104,9 @@ int RunBench(const BenchOptions& o) {
   Image image;
   std::vector<double> cloth, refresh, build, trace, shade, resolve, total, embree_build, embree_single, embree_packet,
       ours_trace_batches;
+  for (std::vector<double>* v : {&cloth, &refresh, &build, &trace, &shade, &resolve, &total}) v->reserve(o.frames);
   uint64_t rays = 0;
+  double resident_warm = ResidentMib();
   for (int frame = 0; frame < o.warmup + o.frames; ++frame) {
     auto start = std::chrono::steady_clock::now();
     renderer->Step(dt);
@@ -87,6 +116,14 @@ int RunBench(const BenchOptions& o) {
     if (t.nonfinite_pixels > 0)
       throw Error("frame " + std::to_string(frame) + ": " + std::to_string(t.nonfinite_pixels) +
                   " pixels are not finite");
+    if (o.check) {
+      if (!TrianglesFinite(renderer->CopyTriangles()))
+        throw Error("frame " + std::to_string(frame) + ": the cloth has non-finite positions or normals");
+      int measured = frame - o.warmup + 1;
+      if (measured == 0) resident_warm = ResidentMib();
+      if (measured == 0 || measured == o.frames || (measured > 0 && measured % std::max(1, o.frames / 10) == 0))
+        std::fprintf(stderr, "frame %d: resident %.1f MiB\n", frame + 1, ResidentMib());
+    }
     if (frame < o.warmup) continue;
     cloth.push_back(t.cloth_ms);
     refresh.push_back(t.refresh_ms);
@@ -111,6 +148,14 @@ int RunBench(const BenchOptions& o) {
       embree_packet.push_back(packet);
       ours_trace_batches.push_back(ours);
     }
+  }
+
+  if (o.check) {
+    double growth = ResidentMib() - resident_warm;
+    char message[128];
+    std::snprintf(message, sizeof(message), "resident memory grew %.1f MiB after warm-up (limit %.0f MiB)", growth,
+                  kMaxResidentGrowthMib);
+    if (growth > kMaxResidentGrowthMib) throw Error(message);
   }
 
   struct Row {
@@ -193,6 +238,8 @@ CommandRunner AddBenchCommand(CLI::App& app) {
   command->add_option("--peer", o->peer, "Trace the same rays through a peer and print the ratios")
       ->check(CLI::IsMember({"embree"}));
   command->add_flag("--json", o->json, "Print one JSON object");
+  command->add_flag("--check", o->check,
+                    "Long-run check: fail on non-finite cloth or pixels, or resident memory growing after warm-up");
   return [o]() { return RunBench(*o); };
 }
 

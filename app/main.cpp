@@ -26,12 +26,15 @@ int main(int argc, char** argv) {
   using namespace sheer;
   CLI::App app{"Sheer: a real-time ray tracer for translucent woven fabric", "sheer"};
   app.require_subcommand(1);
+  // A bad command line is one line and exit status 2 (bad input files and failures exit 1)
+  app.failure_message(
+      [](const CLI::App*, const CLI::Error& e) { return std::string("sheer: ") + e.what() + " (see sheer --help)\n"; });
   CommandRunner runs[] = {AddRenderCommand(app), AddViewCommand(app), AddBenchCommand(app), AddKdtreeCommand(app),
                           AddBsdfCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return app.exit(e) == 0 ? 0 : 2;
   }
   try {
     auto subcommands = app.get_subcommands();
