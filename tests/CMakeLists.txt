@@ -28,6 +28,8 @@ sheer_stage_tests(render)
 if(SHEER_VIEWER)
   sheer_stage_tests(viewer)
 endif()
+# Degenerate geometry at scale and other robustness checks that need several stages.
+sheer_stage_tests(robustness sheer_render sheer_kdtree sheer_cloth sheer_scene)
 # Tests of the command-line program as a user runs it (build/sheer).
 sheer_stage_tests(app sheer_render)
 
