@@ -64,6 +64,7 @@ struct KdTreeView {
   const uint32_t* indices = nullptr;
   Aabb bounds;
   uint32_t node_count = 0;
+  uint32_t index_count = 0;
 };
 
 // Statistics of one build (times in milliseconds).
@@ -95,6 +96,7 @@ struct KdTree {
     v.indices = Data(indices);
     v.bounds = bounds;
     v.node_count = uint32_t(nodes.size());
+    v.index_count = uint32_t(indices.size());
     return v;
   }
 };

@@ -21,17 +21,17 @@ struct TraversalCounters {
 };
 
 // A ray prepared for the watertight test (Woop, Benthin, Wald 2013): the axis permutation and
-// shear that make its direction +z, computed once per ray rather than once per triangle.
+// shear that make its direction +z, and its origin in the permuted axes, computed once per ray
+// rather than once per triangle.
 struct WatertightRay {
-  Vec3 o;
   int kx = 0, ky = 1, kz = 2;
+  float ox = 0, oy = 0, oz = 0;
   float sx = 0, sy = 0, sz = 0;
   bool valid = false;  // false for a zero direction, which hits nothing
 };
 
 SHEER_CPU_GPU inline WatertightRay MakeWatertightRay(const Ray& ray) {
   WatertightRay w;
-  w.o = ray.o;
   // Permute so the ray's largest direction component is z
   Vec3 ad = Abs(ray.d);
   w.kz = MaxAxis(ad);
@@ -43,11 +43,25 @@ SHEER_CPU_GPU inline WatertightRay MakeWatertightRay(const Ray& ray) {
     w.kx = w.ky;
     w.ky = k;
   }
+  w.ox = ray.o[w.kx];
+  w.oy = ray.o[w.ky];
+  w.oz = ray.o[w.kz];
   w.sx = ray.d[w.kx] / ray.d[w.kz];
   w.sy = ray.d[w.ky] / ray.d[w.kz];
   w.sz = 1.0f / ray.d[w.kz];
   w.valid = true;
   return w;
+}
+
+// A triangle as the leaves hold it for traversal: its three vertices one after another, so a
+// ray's axis permutation picks their components by index, and the triangle's index.
+struct LeafTriangle {
+  float v[9];
+  uint32_t tri;
+};
+
+SHEER_CPU_GPU inline LeafTriangle MakeLeafTriangle(Vec3 p0, Vec3 p1, Vec3 p2, uint32_t tri) {
+  return LeafTriangle{{p0.x, p0.y, p0.z, p1.x, p1.y, p1.z, p2.x, p2.y, p2.z}, tri};
 }
 
 // The edge functions again in double, for the rare ray that passes exactly through an edge.
@@ -59,16 +73,19 @@ SHEER_CPU_GPU inline void EdgeFunctionsInDouble(float ax, float ay, float bx, fl
 }
 
 // Watertight ray-triangle test of a prepared ray. Records a hit with t in (tmin, hit->t).
-SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin,
+SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, const LeafTriangle& tri, float tmin,
                                                   Hit* hit) {
   if (!ray.valid) return false;
+  const float* a = tri.v;
+  const float* b = tri.v + 3;
+  const float* c = tri.v + 6;
   int kx = ray.kx, ky = ray.ky, kz = ray.kz;
   float sx = ray.sx, sy = ray.sy, sz = ray.sz;
-  Vec3 a = p0 - ray.o, b = p1 - ray.o, c = p2 - ray.o;
-  // Shear the vertices into ray space
-  float ax = a[kx] - sx * a[kz], ay = a[ky] - sy * a[kz];
-  float bx = b[kx] - sx * b[kz], by = b[ky] - sy * b[kz];
-  float cx = c[kx] - sx * c[kz], cy = c[ky] - sy * c[kz];
+  // Vertices relative to the origin, permuted and sheared into ray space
+  float az = a[kz] - ray.oz, bz = b[kz] - ray.oz, cz = c[kz] - ray.oz;
+  float ax = (a[kx] - ray.ox) - sx * az, ay = (a[ky] - ray.oy) - sy * az;
+  float bx = (b[kx] - ray.ox) - sx * bz, by = (b[ky] - ray.oy) - sy * bz;
+  float cx = (c[kx] - ray.ox) - sx * cz, cy = (c[ky] - ray.oy) - sy * cz;
   // Scaled barycentric coordinates, in double where an edge passes exactly through the ray
   float u = cx * by - cy * bx;
   float v = ax * cy - ay * cx;
@@ -77,8 +94,7 @@ SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, Vec3
   if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
   float det = u + v + w;
   if (det == 0) return false;
-  float az = sz * a[kz], bz = sz * b[kz], cz = sz * c[kz];
-  float t_scaled = u * az + v * bz + w * cz;
+  float t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
   float inv_det = 1.0f / det;
   float t = t_scaled * inv_det;
   if (!(t > tmin) || !(t < hit->t)) return false;
@@ -86,6 +102,10 @@ SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, Vec3
   hit->u = v * inv_det;
   hit->v = w * inv_det;
   return true;
+}
+
+SHEER_CPU_GPU inline bool IntersectTriangle(const WatertightRay& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin, Hit* hit) {
+  return IntersectTriangle(ray, MakeLeafTriangle(p0, p1, p2, 0), tmin, hit);
 }
 
 // Watertight ray-triangle test. Records a hit with t in (tmin, hit->t).
@@ -186,9 +206,27 @@ SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float 
   }
 }
 
+// The triangles of the leaves, by position in the tree's index list: read through the index
+// list (tools and tests), or gathered into leaf order once per tree (the tracer), which saves
+// the indirection and three scattered vertex loads per test.
+struct IndexedLeafTriangles {
+  const uint32_t* indices;
+  TriangleView tris;
+  SHEER_CPU_GPU LeafTriangle operator[](uint32_t ref) const {
+    uint32_t tri = indices[ref];
+    return MakeLeafTriangle(tris.p0[tri], tris.p1[tri], tris.p2[tri], tri);
+  }
+};
+
+struct GatheredLeafTriangles {
+  const LeafTriangle* refs;
+  SHEER_CPU_GPU const LeafTriangle& operator[](uint32_t ref) const { return refs[ref]; }
+};
+
 // Closest hit with t in (tmin, tmax); false where the ray hits nothing.
-SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmin,
-                                           float tmax, Hit* hit, TraversalCounters* counters = nullptr) {
+template <class L>
+SHEER_CPU_GPU bool IntersectClosest(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmin, float tmax,
+                                    Hit* hit, TraversalCounters* counters = nullptr) {
   hit->t = tmax;
   hit->tri = kNoTriangle;
   WatertightRay wray = MakeWatertightRay(ray);
@@ -196,13 +234,12 @@ SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const Triangl
       tree, ray, tmin > 0 ? tmin : 0, tmax,
       [&](KdNode n, float, float) {
         // Test the leaf's triangles
-        uint32_t count = n.TriangleCount();
-        const uint32_t* ids = tree.indices + n.TriangleOffset();
-        for (uint32_t k = 0; k < count; ++k) {
-          uint32_t tri = ids[k];
-          if (IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], tmin, hit)) hit->tri = tri;
+        uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
+        for (uint32_t k = first; k < last; ++k) {
+          const auto& tri = leaf_tris[k];
+          if (IntersectTriangle(wray, tri, tmin, hit)) hit->tri = tri.tri;
         }
-        if (counters) counters->triangles += count;
+        if (counters) counters->triangles += last - first;
         return hit->t;
       },
       counters);
@@ -211,6 +248,11 @@ SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const Triangl
     return false;
   }
   return true;
+}
+
+SHEER_CPU_GPU inline bool IntersectClosest(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmin,
+                                           float tmax, Hit* hit, TraversalCounters* counters = nullptr) {
+  return IntersectClosest(tree, IndexedLeafTriangles{tree.indices, tris}, ray, tmin, tmax, hit, counters);
 }
 
 // The same closest-hit query by testing every triangle (the reference for validation).
@@ -234,28 +276,27 @@ SHEER_CPU_GPU inline bool IntersectBruteForce(const TriangleView& tris, const Ra
 constexpr int kMaxTransmittanceSurfaces = 256;
 constexpr int kLeafCrossings = 4;
 
-template <class F>
-SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmax,
+template <class L, class F>
+SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmax,
                                  F surface_transmittance) {
   Vec3 tr(1.0f);
   float last_t = 0;
   int surfaces = 0;
   WatertightRay wray = MakeWatertightRay(ray);
   TraverseLeaves(tree, ray, 0.0f, tmax, [&](KdNode n, float, float t1) {
-    uint32_t count = n.TriangleCount();
-    const uint32_t* ids = tree.indices + n.TriangleOffset();
+    uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     float leaf_end = t1 * (1 + kIntervalSlack);
     leaf_end = leaf_end < tmax ? leaf_end : tmax;
     // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found
     Hit crossing[kLeafCrossings];
     int crossings = 0;
     bool overflow = false;
-    for (uint32_t k = 0; k < count; ++k) {
-      uint32_t tri = ids[k];
+    for (uint32_t k = first; k < last; ++k) {
+      const auto& tri = leaf_tris[k];
       Hit hit;
       hit.t = leaf_end;
-      if (!IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], last_t, &hit)) continue;
-      hit.tri = tri;
+      if (!IntersectTriangle(wray, tri, last_t, &hit)) continue;
+      hit.tri = tri.tri;
       if (crossings == kLeafCrossings) {
         overflow = true;
         break;
@@ -277,9 +318,9 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tri
     for (;;) {
       Hit hit;
       hit.t = leaf_end;
-      for (uint32_t k = 0; k < count; ++k) {
-        uint32_t tri = ids[k];
-        if (IntersectTriangle(wray, tris.p0[tri], tris.p1[tri], tris.p2[tri], last_t, &hit)) hit.tri = tri;
+      for (uint32_t k = first; k < last; ++k) {
+        const auto& tri = leaf_tris[k];
+        if (IntersectTriangle(wray, tri, last_t, &hit)) hit.tri = tri.tri;
       }
       if (hit.tri == kNoTriangle) return tmax;
       tr *= surface_transmittance(hit);
@@ -288,6 +329,20 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tri
     }
   });
   return tr.x == 0 && tr.y == 0 && tr.z == 0 ? Vec3(0.0f) : tr;
+}
+
+template <class F>
+SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmax,
+                                 F surface_transmittance) {
+  return Transmittance(tree, IndexedLeafTriangles{tree.indices, tris}, ray, tmax, surface_transmittance);
+}
+
+// Gathers the triangles of every leaf into leaf order (out holds index_count entries).
+template <class B>
+void GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris, uint32_t index_count, LeafTriangle* out) {
+  IndexedLeafTriangles indexed{tree.indices, tris};
+  ParallelFor<B>("kdtree.gather_leaf_triangles", index_count,
+                 [=] SHEER_CPU_GPU(int64_t i) { out[i] = indexed[uint32_t(i)]; });
 }
 
 }  // namespace sheer

@@ -74,8 +74,10 @@ class Tracer {
   TracerTimings timings;
 
  private:
-  void TraceTile(const KdTreeView& tree, const TriangleView& tris, const Camera& camera, const TracerSettings& settings,
-                 uint32_t first_pixel, uint32_t pixel_count);
+  void TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+                 const Camera& camera, const TracerSettings& settings, uint32_t first_pixel, uint32_t pixel_count);
+  // The tree's leaf triangles in leaf order, gathered into leaf_tris_.
+  GatheredLeafTriangles GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris);
   void Grow(size_t rays);
 
   Vector<Material> materials_;
@@ -91,7 +93,8 @@ class Tracer {
   // Resolve: per-pixel sums of one level.
   Vector<uint32_t> sum_pixel_;
   Vector<Vec3> sum_radiance_;
-  Vector<Vec3> accum_;  // linear radiance of every pixel of the frame
+  Vector<Vec3> accum_;              // linear radiance of every pixel of the frame
+  Vector<LeafTriangle> leaf_tris_;  // the current tree's leaf triangles in leaf order
   // TraceBatch's rays and hit distances.
   Vector<Vec3> batch_origin_, batch_direction_;
   Vector<float> batch_tmax_, batch_t_;

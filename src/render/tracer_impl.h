@@ -59,8 +59,8 @@ struct ShadowSurfaces {
 
 // Whitted local illumination of one hit seen along d: emission, ambient, and every point light
 // through the transmittance of the surfaces between (coloured, partial shadows).
-SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris, Vec3 d,
-                                   const Hit& hit) {
+SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
+                                   const GatheredLeafTriangles& leaf_tris, Vec3 d, const Hit& hit) {
   SurfacePoint sp = MakeSurfacePoint(tris, hit);
   const Material& m = scene.materials[sp.material];
   Vec3 wo = sp.frame.ToLocal(-d);
@@ -75,7 +75,7 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
     Vec3 f = EvalBsdf(m, wo, wi);
     if (!(MaxComponent(f) > 0)) continue;
     Vec3 o = OffsetRayOrigin(sp.p, sp.ng, wi_world);
-    Vec3 tr = Transmittance(tree, tris, Ray{o, wi_world}, Length(light.position - o),
+    Vec3 tr = Transmittance(tree, leaf_tris, Ray{o, wi_world}, Length(light.position - o),
                             ShadowSurfaces{tris, scene.materials, wi_world});
     L += f * fabsf(wi.z) * light.intensity * tr / dist2;
   }
@@ -139,26 +139,26 @@ inline RayScatter MakeRayScatter(uint32_t n) {
 
 // Step 2: the closest hit of every ray of a level.
 template <class B>
-void TraceLevel(const KdTreeView& tree, const TriangleView& tris, uint32_t begin, uint32_t end, const Vec3* origin,
-                const Vec3* direction, Hit* hit) {
+void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
+                const Vec3* origin, const Vec3* direction, Hit* hit) {
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<B>("tracer.trace", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t k = scatter(i);
     if (k == scatter.n) return;
     uint32_t r = begin + k;
     Hit h;
-    IntersectClosest(tree, tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
+    IntersectClosest(tree, leaf_tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
     hit[r] = h;
   });
 }
 
 // Closest-hit distances of a batch of rays (kInfinity for a miss).
 template <class B>
-void TraceDistances(const KdTreeView& tree, const TriangleView& tris, uint32_t count, const Vec3* origin,
+void TraceDistances(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* origin,
                     const Vec3* direction, const float* tmax, float* t) {
   ParallelFor<B>("tracer.trace_batch", count, [=] SHEER_CPU_GPU(int64_t i) {
     Hit h;
-    bool hit = IntersectClosest(tree, tris, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &h);
+    bool hit = IntersectClosest(tree, leaf_tris, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &h);
     t[i] = hit ? h.t : kInfinity;
   });
 }
@@ -217,13 +217,15 @@ void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t b
 
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
-void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris, uint32_t count,
-               const Vec3* direction, const Vec3* weight, const Hit* hit, Vec3* radiance) {
+void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
+               const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* direction, const Vec3* weight,
+               const Hit* hit, Vec3* radiance) {
   RayScatter scatter = MakeRayScatter(count);
   ParallelFor<B>("tracer.shade", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t r = scatter(i);
     if (r == count) return;
-    Vec3 L = hit[r].tri == kNoTriangle ? Sky(scene, direction[r]) : ShadeHit(scene, tree, tris, direction[r], hit[r]);
+    Vec3 L = hit[r].tri == kNoTriangle ? Sky(scene, direction[r])
+                                       : ShadeHit(scene, tree, tris, leaf_tris, direction[r], hit[r]);
     radiance[r] = weight[r] * L;
   });
 }
@@ -297,12 +299,20 @@ double Tracer<B>::TraceBatch(const KdTreeView& tree, const TriangleView& tris, c
   batch_tmax_ = rays.tmax;
   batch_t_.resize(rays.size());
   auto t0 = std::chrono::steady_clock::now();
-  TraceDistances<B>(tree, tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_), Data(batch_tmax_),
-                    Data(batch_t_));
+  GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
+  TraceDistances<B>(tree, leaf_tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_),
+                    Data(batch_tmax_), Data(batch_t_));
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   t->resize(rays.size());
   thrust::copy(batch_t_.begin(), batch_t_.end(), t->begin());
   return ms;
+}
+
+template <class B>
+GatheredLeafTriangles Tracer<B>::GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris) {
+  if (leaf_tris_.size() < tree.index_count) leaf_tris_.resize(tree.index_count);
+  sheer::GatherLeafTriangles<B>(tree, tris, tree.index_count, Data(leaf_tris_));
+  return GatheredLeafTriangles{Data(leaf_tris_)};
 }
 
 template <class B>
@@ -318,8 +328,9 @@ void Tracer<B>::Grow(size_t rays) {
 }
 
 template <class B>
-void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const Camera& camera,
-                          const TracerSettings& settings, uint32_t first_pixel, uint32_t pixel_count) {
+void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+                          const Camera& camera, const TracerSettings& settings, uint32_t first_pixel,
+                          uint32_t pixel_count) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -335,7 +346,7 @@ void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   level_begin_.assign({0u, pixel_count});
   for (int level = 0;; ++level) {
     uint32_t begin = level_begin_[level], end = level_begin_[level + 1];
-    TraceLevel<B>(tree, tris, begin, end, Data(origin_), Data(direction_), Data(hit_));
+    TraceLevel<B>(tree, leaf_tris, begin, end, Data(origin_), Data(direction_), Data(hit_));
     if (level >= settings.trace_depth || end == begin) break;
     uint32_t candidates = 2 * (end - begin);
     if (spawn_flags_.size() < candidates) {
@@ -357,7 +368,7 @@ void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   auto t1 = Clock::now();
 
   // Shade every hit of every level
-  ShadeHits<B>(scene, tree, tris, total, Data(direction_), Data(weight_), Data(hit_), Data(radiance_));
+  ShadeHits<B>(scene, tree, tris, leaf_tris, total, Data(direction_), Data(weight_), Data(hit_), Data(radiance_));
   auto t2 = Clock::now();
 
   // Sum the levels into the pixels: level 0 has one ray per pixel, in pixel order
@@ -386,11 +397,14 @@ void Tracer<B>::Render(const KdTreeView& tree, const TriangleView& tris, const C
   uint32_t pixels = uint32_t(settings.width) * uint32_t(settings.height);
   if (accum_.size() != pixels) accum_.resize(pixels);
   uint32_t tile = std::max(1u, settings.tile_pixels);
+  auto t0 = std::chrono::steady_clock::now();
+  GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
+  timings.trace_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   for (uint32_t first = 0; first < pixels; first += tile)
-    TraceTile(tree, tris, camera, settings, first, std::min(tile, pixels - first));
+    TraceTile(tree, tris, leaf_tris, camera, settings, first, std::min(tile, pixels - first));
 
   // Exposure, then out to the host image (the PNG writer applies the sRGB clamp)
-  auto t0 = std::chrono::steady_clock::now();
+  t0 = std::chrono::steady_clock::now();
   timings.nonfinite_pixels = Expose<B>(pixels, settings.exposure, Data(accum_));
   if (out->width != settings.width || out->height != settings.height) *out = Image(settings.width, settings.height);
   thrust::copy(accum_.begin(), accum_.end(), out->pixels.begin());
