@@ -8,6 +8,7 @@ packages=(
   libglfw3-dev libepoxy-dev libimgui-dev
   libgtest-dev libbenchmark-dev libembree-dev
   ffmpeg xvfb xauth xdotool clang-format
+  clang libclang-rt-dev
 )
 
 missing=()
