@@ -86,12 +86,16 @@ SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, cons
   float ax = (a[kx] - ray.ox) - sx * az, ay = (a[ky] - ray.oy) - sy * az;
   float bx = (b[kx] - ray.ox) - sx * bz, by = (b[ky] - ray.oy) - sy * bz;
   float cx = (c[kx] - ray.ox) - sx * cz, cy = (c[ky] - ray.oy) - sy * cz;
-  // Scaled barycentric coordinates, in double where an edge passes exactly through the ray
+  // Scaled barycentric coordinates. Rounding never flips the sign of a non-zero one, so mixed
+  // signs miss at once; again in double where an edge passes exactly through the ray.
   float u = cx * by - cy * bx;
   float v = ax * cy - ay * cx;
   float w = bx * ay - by * ax;
-  if (u == 0 || v == 0 || w == 0) EdgeFunctionsInDouble(ax, ay, bx, by, cx, cy, &u, &v, &w);
   if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
+  if (u == 0 || v == 0 || w == 0) {
+    EdgeFunctionsInDouble(ax, ay, bx, by, cx, cy, &u, &v, &w);
+    if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
+  }
   float det = u + v + w;
   if (det == 0) return false;
   float t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
@@ -161,6 +165,9 @@ SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float 
   Entry stack[kTraversalStackSize];
   int sp = 0;
   uint32_t node = 0;
+  // The ray by axis, so a node's split axis picks its components by index
+  const float origin[3] = {ray.o.x, ray.o.y, ray.o.z};
+  const float dir[3] = {ray.d.x, ray.d.y, ray.d.z};
   for (;;) {
     KdNode n = tree.nodes[node];
     if (counters) counters->nodes++;
@@ -168,7 +175,7 @@ SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float 
       // Order the children front to back
       int a = n.Axis();
       float split = n.Split();
-      float o = ray.o[a], d = ray.d[a];
+      float o = origin[a], d = dir[a];
       uint32_t left = node + 1, right = n.RightChild();
       if (d == 0) {
         if (o < split) {
