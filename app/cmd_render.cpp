@@ -258,7 +258,7 @@ CommandRunner AddRenderCommand(CLI::App& app) {
   command->add_option("--width", options->width, "Image width (default: the scene's)")->check(CLI::Range(1, 16384));
   command->add_option("--height", options->height, "Image height (default: the scene's)")->check(CLI::Range(1, 16384));
   command->add_option("--depth", options->depth, "Trace depth: levels of reflection and transmission rays")
-      ->check(CLI::Range(0, 16));
+      ->check(CLI::Range(0, 64));
   command->add_option("--exposure", options->exposure, "Linear exposure scale before the sRGB clamp")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -113,16 +113,16 @@ TEST(CmdBadInput, SceneWithTraceDepth1000IsRejectedAndDepth0Renders) {
 }
 
 TEST(CmdBadInput, SceneWithDeepestTraceDepthFinishes) {
-  // Every surface a mirror, facing mirrors: the deepest allowed depth stays bounded
+  // Every surface a mirror, facing mirrors: the deepest depth the command line allows stays bounded
   std::string dir = RoomDir();
   WriteFile(dir + "/room.mtl", "newmtl floor\nKd 0 0 0\nKs 1 1 1\nillum 3\n");
   WriteFile(dir + "/room.obj",
             "mtllib room.mtl\nusemtl floor\nv -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\n"
             "v -2 3 -2\nv 2 3 -2\nv 2 3 2\nv -2 3 2\nf 1 4 3 2\nf 5 6 7 8\n");
   WriteFile(dir + "/scene.json",
-            R"({"obj": "room.obj", "render": {"width": 16, "height": 16, "trace_depth": 64},
+            R"({"obj": "room.obj", "render": {"width": 16, "height": 16},
                 "camera": {"position": [0, 1.5, 0.5], "target": [0, 0, 0]}})");
-  Outcome o = Sheer("render '" + dir + "/scene.json' --out '" + dir + "/out.png'");
+  Outcome o = Sheer("render '" + dir + "/scene.json' --depth 64 --out '" + dir + "/out.png'");
   EXPECT_EQ(o.exit_code, 0) << o.err;
   EXPECT_EQ(o.err, "");
   EXPECT_EQ(ReadPng(dir + "/out.png").width, 16);
