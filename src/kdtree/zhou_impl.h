@@ -4,8 +4,6 @@
 
 #include <thrust/copy.h>
 #include <thrust/functional.h>
-#include <thrust/iterator/counting_iterator.h>
-#include <thrust/iterator/transform_iterator.h>
 #include <thrust/reduce.h>
 #include <thrust/scan.h>
 
@@ -124,27 +122,9 @@ struct BinCountsPlus {
   }
 };
 
-// One reference's sides of its node's planes (none where the node cuts off empty space).
-struct ReferenceBinCounts {
-  const uint32_t* ref_node;
-  const Aabb* ref_box;
-  const uint32_t* act_axis;
-  const uint32_t* act_cut;
-  const Aabb* act_tight;
-  const Aabb* act_cell;
-  SHEER_CPU_GPU BinCounts operator()(uint32_t k) const {
-    BinCounts c;
-    uint32_t i = ref_node[k];
-    int axis = int(act_axis[i]);
-    Aabb tight = Intersection(act_tight[i], act_cell[i]), b = ref_box[k];
-    for (int q = 0; q < kLargePlanes; ++q) {
-      float s = BinPlane(tight, axis, q);
-      c.below[q] = act_cut[i] == 0 && GoesBelow(b, axis, s);
-      c.above[q] = act_cut[i] == 0 && GoesAbove(b, axis, s);
-    }
-    return c;
-  }
-};
+// References are counted against the planes in chunks of this many per node, each chunk's counts
+// summed per node by a segmented reduction.
+constexpr uint32_t kBinChunk = 256;
 
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
 // its sorted candidates: at a candidate its own masks; between two, the lower one's started and
@@ -226,7 +206,8 @@ struct ZhouBuffers {
   Vector<Aabb> act_tight;
   Vector<uint32_t> act_axis, act_cut;
   Vector<float> act_split;
-  Vector<zhou::BinCounts> act_bins;
+  Vector<zhou::BinCounts> act_bins, chunk_bins;
+  Vector<uint32_t> act_chunk_first, chunk_node;
   Vector<zhou::ChildCounts> child_counts, child_scan;
   Vector<Aabb> child_cell;
   // Build nodes of the large stage (children allocated in pairs)
@@ -335,12 +316,60 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     bn_child[id] = child_base + 2 * uint32_t(i);
   });
 
-  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median)
+  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median).
+  // Each node's references are counted in chunks, and the chunks' counts summed per node
+  z.act_chunk_first.resize(nodes + 1);
+  uint32_t* chunk_first = Data(z.act_chunk_first);
+  ParallelFor<B>("kdtree.large.chunks", nodes + 1, [=] SHEER_CPU_GPU(int64_t i) {
+    chunk_first[i] = i < nodes ? (act_first[i + 1] - act_first[i] + kBinChunk - 1) / kBinChunk : 0;
+  });
+  thrust::exclusive_scan(B::Policy(), chunk_first, chunk_first + nodes + 1, chunk_first);
+  uint32_t chunks = B::Read(chunk_first + nodes);
+  z.chunk_node.resize(chunks);
+  z.chunk_bins.resize(chunks);
+  uint32_t* chunk_node = Data(z.chunk_node);
+  BinCounts* chunk_bins = Data(z.chunk_bins);
+  ParallelFor<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+    // The chunk's node, by bisection over the chunk offsets
+    uint32_t i = 0, i_end = nodes;
+    while (i_end - i > 1) {
+      uint32_t mid = (i + i_end) >> 1;
+      if (chunk_first[mid] <= uint32_t(c))
+        i = mid;
+      else
+        i_end = mid;
+    }
+    BinCounts counts;
+    for (int q = 0; q < kLargePlanes; ++q) counts.below[q] = counts.above[q] = 0;
+    if (act_cut[i] == 0) {
+      int axis = int(act_axis[i]);
+      Aabb tight = Intersection(act_tight[i], act_cell[i]);
+      float planes[kLargePlanes];
+      for (int q = 0; q < kLargePlanes; ++q) planes[q] = BinPlane(tight, axis, q);
+      // Per reference, the first plane it is below of and the first it is not above of (by
+      // bisection over the sorted planes), then prefix sums over those counts
+      uint32_t first_below[kLargeBins] = {}, first_not_above[kLargeBins] = {};
+      uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
+      uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+      for (uint32_t k = begin; k < end; ++k) {
+        float lo = ref_box[k].lo[axis], hi = ref_box[k].hi[axis];
+        ++first_below[CountBelow(planes, kLargePlanes, lo, lo != hi)];
+        ++first_not_above[CountBelow(planes, kLargePlanes, hi, false)];
+      }
+      uint32_t below = 0, above = end - begin;
+      for (int q = 0; q < kLargePlanes; ++q) {
+        below += first_below[q];
+        above -= first_not_above[q];
+        counts.below[q] = below;
+        counts.above[q] = above;
+      }
+    }
+    chunk_node[c] = i;
+    chunk_bins[c] = counts;
+  });
   z.act_bins.resize(nodes);
-  ReferenceBinCounts ref_bins{ref_node, ref_box, act_axis, act_cut, act_tight, act_cell};
-  thrust::reduce_by_key(B::Policy(), ref_node, ref_node + refs,
-                        thrust::make_transform_iterator(thrust::counting_iterator<uint32_t>(0), ref_bins),
-                        Data(z.act_keys), Data(z.act_bins), thrust::equal_to<uint32_t>(), BinCountsPlus());
+  thrust::reduce_by_key(B::Policy(), chunk_node, chunk_node + chunks, chunk_bins, Data(z.act_keys), Data(z.act_bins),
+                        thrust::equal_to<uint32_t>(), BinCountsPlus());
   const BinCounts* act_bins = Data(z.act_bins);
   ParallelFor<B>("kdtree.large.sah", nodes, [=] SHEER_CPU_GPU(int64_t i) {
     float split = act_split[i];
