@@ -16,6 +16,7 @@
 #include "base/rng.h"
 #include "cloth/cloth.h"
 #include "kdtree/kdtree.h"
+#include "kdtree/synthetic.h"
 #include "kdtree/traverse.h"
 #include "scene/buffers.h"
 #include "scene/load.h"
@@ -27,6 +28,7 @@ namespace {
 struct KdtreeOptions {
   GlobalOptions global;
   std::string scene;
+  std::string synthetic;
   int repeat = 1;
   int validate = 0;
   double time = 1.0;
@@ -43,6 +45,22 @@ struct Validation {
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// A synthetic scene (kdtree/synthetic.h) seen by a camera outside its bounds, looking at its center.
+Scene SyntheticSceneWithCamera(const std::string& name) {
+  Scene scene;
+  scene.triangles = SyntheticScene(name);
+  Aabb b;
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    b.Grow(scene.triangles.p0[i]);
+    b.Grow(scene.triangles.p1[i]);
+    b.Grow(scene.triangles.p2[i]);
+  }
+  Vec3 center = (b.lo + b.hi) * 0.5f;
+  scene.camera.target = center;
+  scene.camera.position = center + Normalize(Vec3(0.3f, 0.4f, 1.0f)) * (1.5f * Length(b.Extent()));
+  return scene;
 }
 
 // The scene's world triangles: the static room, then the curtain after `time` simulated seconds.
@@ -168,8 +186,15 @@ nlohmann::json StatsJson(const KdBuildStats& s, double build_ms, const Validatio
 int Run(const KdtreeOptions& o) {
   ApplyGlobalOptions(o.global);
   BackendKind backend = ChooseBackend(o.global.backend.c_str());
-  std::string path = o.scene.empty() ? DefaultScenePath() : o.scene;
-  Scene scene = LoadScene(path);
+  std::string path;
+  Scene scene;
+  if (!o.synthetic.empty()) {
+    path = "synthetic:" + o.synthetic;
+    scene = SyntheticSceneWithCamera(o.synthetic);
+  } else {
+    path = o.scene.empty() ? DefaultScenePath() : o.scene;
+    scene = LoadScene(path);
+  }
   Triangles world = WorldTriangles(scene, o.time);
   TriangleBuffers<CpuBackend> buffers;
   buffers.Upload(world);
@@ -218,7 +243,12 @@ int Run(const KdtreeOptions& o) {
     j["reference_sah_cost"] = r.sah_cost;
     j["reference_build_ms"] = r.total_ms;
     j["sah_ratio"] = r.sah_cost > 0 ? z.sah_cost / r.sah_cost : 0.0;
-    if (o.validate > 0) j["reference_mismatches"] = rv.mismatches;
+    if (o.validate > 0) {
+      double zc = zv.nodes_per_ray + zv.triangles_per_ray, rc = rv.nodes_per_ray + rv.triangles_per_ray;
+      j["reference_mismatches"] = rv.mismatches;
+      j["reference_traversal_cost_per_ray"] = rc;
+      j["traversal_cost_ratio"] = rc > 0 ? zc / rc : 0.0;
+    }
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %zu triangles (%zu room, %zu curtain), backend %s, %d threads\n", path.c_str(), world.size(),
@@ -253,7 +283,13 @@ CommandRunner AddKdtreeCommand(CLI::App& app) {
       "kdtree", "Build the kd-tree of a scene with the Zhou and reference builders, compare and validate them");
   auto options = std::make_shared<KdtreeOptions>();
   AddGlobalOptions(command, &options->global);
-  command->add_option("scene", options->scene, "Scene JSON or OBJ model (default: scenes/default.json)");
+  auto* scene = command->add_option("scene", options->scene, "Scene JSON or OBJ model (default: scenes/default.json)");
+  command
+      ->add_option("--synthetic", options->synthetic,
+                   "Build a synthetic scene instead: flat (a curtain in an axis plane), soup (random triangles), "
+                   "coplanar (touching cubes of coplanar grids)")
+      ->check(CLI::IsMember(SyntheticSceneNames()))
+      ->excludes(scene);
   command->add_option("--repeat", options->repeat, "Build the Zhou tree N times and report the median time")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

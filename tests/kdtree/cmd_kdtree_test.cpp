@@ -23,6 +23,37 @@ TEST(KdtreeCommand, ValidatesAModelAndPrintsJson) {
   EXPECT_GE(j["refs_per_triangle"].get<double>(), 1.0);
 }
 
+nlohmann::json RunKdtreeJson(const std::string& arguments) {
+  CommandResult r = RunSheer("kdtree " + arguments + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  size_t brace = r.output.find('{');
+  return brace == std::string::npos ? nlohmann::json() : nlohmann::json::parse(r.output.substr(brace));
+}
+
+// The default scene (room and the curtain after 1 s of wind): the Zhou tree within 1.10x of the
+// reference's SAH cost and 1.15x of its traversal cost, no mismatches.
+TEST(KdtreeCommand, DefaultSceneTreeIsCloseToTheReference) {
+  nlohmann::json j = RunKdtreeJson("--validate 1000");
+  ASSERT_TRUE(j.contains("sah_ratio"));
+  EXPECT_EQ(j["mismatches"], 0);
+  EXPECT_EQ(j["reference_mismatches"], 0);
+  EXPECT_LT(j["sah_ratio"].get<double>(), 1.10);
+  EXPECT_LT(j["traversal_cost_ratio"].get<double>(), 1.15);
+}
+
+TEST(KdtreeCommand, BuildsAndValidatesSyntheticScenes) {
+  for (const char* name : {"flat", "soup", "coplanar"}) {
+    nlohmann::json j = RunKdtreeJson(std::string("--synthetic ") + name + " --validate 500");
+    ASSERT_TRUE(j.contains("mismatches")) << name;
+    EXPECT_EQ(j["mismatches"], 0) << name;
+    EXPECT_EQ(j["reference_mismatches"], 0) << name;
+    EXPECT_GT(j["triangles"].get<int>(), 1000) << name;
+  }
+  CommandResult r = RunSheer("kdtree --synthetic nonsense");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("nonsense"), std::string::npos) << r.output;
+}
+
 TEST(KdtreeCommand, MissingSceneIsAOneLineError) {
   CommandResult r = RunSheer("kdtree no-such-scene.obj");
   EXPECT_NE(r.exit_code, 0);
