@@ -106,7 +106,7 @@ int RunBench(const BenchOptions& o) {
       ours_trace_batches;
   for (std::vector<double>* v : {&cloth, &refresh, &build, &trace, &shade, &resolve, &total}) v->reserve(o.frames);
   uint64_t rays = 0;
-  double resident_warm = ResidentMib();
+  double resident_warm = 0;
   for (int frame = 0; frame < o.warmup + o.frames; ++frame) {
     auto start = std::chrono::steady_clock::now();
     renderer->Step(dt);
@@ -120,7 +120,8 @@ int RunBench(const BenchOptions& o) {
       if (!TrianglesFinite(renderer->CopyTriangles()))
         throw Error("frame " + std::to_string(frame) + ": the cloth has non-finite positions or normals");
       int measured = frame - o.warmup + 1;
-      if (measured == 0) resident_warm = ResidentMib();
+      // The baseline: after warm-up, and after the first frame's allocations at least
+      if (frame == std::max(o.warmup, 1) - 1) resident_warm = ResidentMib();
       if (measured == 0 || measured == o.frames || (measured > 0 && measured % std::max(1, o.frames / 10) == 0))
         std::fprintf(stderr, "frame %d: resident %.1f MiB\n", frame + 1, ResidentMib());
     }
