@@ -137,18 +137,31 @@ std::vector<Ray> ValidationRays(const Scene& scene, const Triangles& t, int coun
   return rays;
 }
 
-// Closest hits through the tree against brute force (same watertight test, every triangle). A
-// mismatch is a hit/miss disagreement or a different triangle at a different t.
-Validation Validate(const KdTreeView& tree, const TriangleView& tris, const std::vector<Ray>& rays) {
+// Brute-force closest hits (the same watertight test against every triangle), computed once for
+// every tree that is validated.
+std::vector<Hit> BruteForceHits(const TriangleView& tris, const std::vector<Ray>& rays) {
+  std::vector<Hit> hits(rays.size());
+  const Ray* r = rays.data();
+  Hit* h = hits.data();
+  ParallelFor<CpuBackend>("kdtree.validate.brute", int64_t(rays.size()),
+                          [=](int64_t i) { IntersectBruteForce(tris, r[i], 0, kInfinity, &h[i]); });
+  return hits;
+}
+
+// Closest hits through the tree against brute force. A mismatch is a hit/miss disagreement or a
+// different triangle at a different t.
+Validation Validate(const KdTreeView& tree, const TriangleView& tris, const std::vector<Ray>& rays,
+                    const std::vector<Hit>& brute) {
   size_t n = rays.size();
   std::vector<uint32_t> hit(n), bad(n), nodes(n), triangles(n);
   const Ray* r = rays.data();
+  const Hit* brute_p = brute.data();
   uint32_t *hit_p = hit.data(), *bad_p = bad.data(), *nodes_p = nodes.data(), *tri_p = triangles.data();
   ParallelFor<CpuBackend>("kdtree.validate", int64_t(n), [=](int64_t i) {
-    Hit a, b;
+    Hit a, b = brute_p[i];
     TraversalCounters counters;
     bool ha = IntersectClosest(tree, tris, r[i], 0, kInfinity, &a, &counters);
-    bool hb = IntersectBruteForce(tris, r[i], 0, kInfinity, &b);
+    bool hb = b.tri != kNoTriangle;
     hit_p[i] = hb;
     bad_p[i] = !(ha == hb && (!ha || a.tri == b.tri || a.t == b.t));
     nodes_p[i] = counters.nodes;
@@ -220,8 +233,9 @@ int Run(const KdtreeOptions& o) {
   Validation zv, rv;
   if (o.validate > 0) {
     std::vector<Ray> rays = ValidationRays(scene, world, o.validate);
-    zv = Validate(zhou.View(), view, rays);
-    rv = Validate(reference.View(), view, rays);
+    std::vector<Hit> brute = BruteForceHits(view, rays);
+    zv = Validate(zhou.View(), view, rays, brute);
+    rv = Validate(reference.View(), view, rays, brute);
   }
   const Validation* zp = o.validate > 0 ? &zv : nullptr;
   const Validation* rp = o.validate > 0 ? &rv : nullptr;
