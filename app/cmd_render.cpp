@@ -70,15 +70,16 @@ void ParseFrames(const std::string& text, int* first, int* last) {
   char* end = nullptr;
   bool ok = colon != std::string::npos;
   if (ok) {
-    *first = int(std::strtol(text.c_str(), &end, 10));
+    *first = int(std::clamp(std::strtol(text.c_str(), &end, 10), -1l, 1l << 30));
     ok = end == text.c_str() + colon;
   }
   if (ok) {
-    *last = int(std::strtol(text.c_str() + colon + 1, &end, 10));
+    *last = int(std::clamp(std::strtol(text.c_str() + colon + 1, &end, 10), -1l, 1l << 30));
     ok = *end == 0 && colon + 1 < text.size();
   }
-  if (!ok || *first < 0 || *last <= *first)
-    throw Error("--frames takes A:B with 0 <= A < B (frames A to B - 1), got '" + text + "'");
+  // Frames before A are simulated too: B is capped at 1000000 (4.6 hours at 60 fps)
+  if (!ok || *first < 0 || *last <= *first || *last > 1000000)
+    throw Error("--frames takes A:B with 0 <= A < B <= 1000000 (frames A to B - 1), got '" + text + "'");
 }
 
 bool OnPath(const std::string& program) {
@@ -248,6 +249,22 @@ int RunRender(const RenderOptions& o, const GlobalOptions& global) {
   return 0;
 }
 
+// A finite number in [lo, hi] (CLI11's Range lets NaN through).
+CLI::Validator FiniteRange(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) {
+        char* end = nullptr;
+        double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != 0 || !std::isfinite(v) || v < lo || v > hi) {
+          char message[96];
+          std::snprintf(message, sizeof(message), "must be a finite number in [%g, %g], got ", lo, hi);
+          return message + text;
+        }
+        return std::string();
+      },
+      "");
+}
+
 }  // namespace
 
 CommandRunner AddRenderCommand(CLI::App& app) {
@@ -260,10 +277,10 @@ CommandRunner AddRenderCommand(CLI::App& app) {
   command->add_option("--depth", options->depth, "Trace depth: levels of reflection and transmission rays")
       ->check(CLI::Range(0, 64));
   command->add_option("--exposure", options->exposure, "Linear exposure scale before the sRGB clamp")
-      ->check(CLI::PositiveNumber)
+      ->check(FiniteRange(1e-6, 1e6))
       ->capture_default_str();
   command->add_option("--settle", options->settle, "Seconds of cloth simulation before the first frame")
-      ->check(CLI::Range(0.0f, 600.0f))
+      ->check(FiniteRange(0, 600))
       ->capture_default_str();
   command->add_option("--out", options->out, "Output image (.png or .pfm); with --frames, the sequence's name");
   command->add_option("--frames", options->frames, "Render frames A to B - 1 at the scene's frame rate (A:B)");

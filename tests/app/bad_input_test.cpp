@@ -79,6 +79,20 @@ TEST(CmdBadInput, AbsurdTraceDepthOnTheCommandLine) {
   ExpectOneLineError(Sheer("bench --depth 1000 --frames 1"), "--depth", 2);
 }
 
+TEST(CmdBadInput, NonFiniteNumbersOnTheCommandLine) {
+  ExpectOneLineError(Sheer("render --exposure nan --out x.png"),
+                     "--exposure: must be a finite number in [1e-06, 1e+06], got nan", 2);
+  ExpectOneLineError(Sheer("render --exposure inf --out x.png"), "--exposure", 2);
+  ExpectOneLineError(Sheer("render --settle nan --out x.png"), "--settle: must be a finite number in [0, 600], got nan",
+                     2);
+}
+
+TEST(CmdBadInput, AnimationFarBeyondTheLastFrameIsRejected) {
+  // Every frame before A is simulated: a huge A would run for days
+  ExpectOneLineError(Sheer("render --frames 2000000000:2000000001 --out x.png"), "B <= 1000000");
+  ExpectOneLineError(Sheer("render --frames 0:99999999999999999999 --out x.png"), "--frames takes A:B");
+}
+
 TEST(CmdBadInput, AbsurdCurtainGridForBench) {
   ExpectOneLineError(Sheer("bench --curtain 10000x10000 --frames 1"),
                      "--curtain: columns and rows must be in [2, 2048]");
