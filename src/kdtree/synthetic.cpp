@@ -26,9 +26,17 @@ void AddGrid(Triangles* t, Vec3 origin, Vec3 u, Vec3 v, int nu, int nv) {
     }
 }
 
+// x, y, z drawn in that order (a constructor's arguments have no evaluation order).
+Vec3 RandomIn(Rng& rng, float lo, float hi) {
+  float x = lo + (hi - lo) * rng.Uniform();
+  float y = lo + (hi - lo) * rng.Uniform();
+  float z = lo + (hi - lo) * rng.Uniform();
+  return Vec3(x, y, z);
+}
+
 Vec3 RandomDirection(Rng& rng) {
   for (;;) {
-    Vec3 d(2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1);
+    Vec3 d = RandomIn(rng, -1, 1);
     float l = LengthSquared(d);
     if (l > 1e-4f && l <= 1) return d / std::sqrt(l);
   }
@@ -47,10 +55,11 @@ Triangles SyntheticScene(const std::string& name) {
     // 10k triangles of random sizes and orientations in a 10 m cube
     Rng rng(14);
     for (int i = 0; i < 10000; ++i) {
-      Vec3 c(10 * rng.Uniform() - 5, 10 * rng.Uniform() - 5, 10 * rng.Uniform() - 5);
+      Vec3 c = RandomIn(rng, -5, 5);
       float size = 0.05f + 0.5f * rng.Uniform() * rng.Uniform();
-      AddTriangle(&t, c + RandomDirection(rng) * size, c + RandomDirection(rng) * size,
-                  c + RandomDirection(rng) * size);
+      Vec3 a = c + RandomDirection(rng) * size;
+      Vec3 b = c + RandomDirection(rng) * size;
+      AddTriangle(&t, a, b, c + RandomDirection(rng) * size);
     }
   } else if (name == "coplanar") {
     // Two touching unit cubes whose faces are 24 x 24 grids: coplanar triangles sharing edges, and
