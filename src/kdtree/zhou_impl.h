@@ -272,7 +272,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   thrust::reduce_by_key(B::Policy(), ref_node, ref_node + refs, ref_box, Data(z.act_keys), Data(z.act_tight),
                         thrust::equal_to<uint32_t>(), AabbUnion());
 
-  // Split each node: empty-space cut where one side is more than Ce empty, else the spatial median
+  // Split each node: empty-space cut where one side is more than Ce empty, else the longest axis
   z.act_axis.resize(nodes);
   z.act_cut.resize(nodes);
   z.act_split.resize(nodes);
@@ -317,7 +317,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   });
 
   // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median).
-  // Each node's references are counted in chunks, and the chunks' counts summed per node
+  // Each node's references are counted in chunks (a large node has more than T, so at least one
+  // chunk each), and the chunks' counts summed per node
   z.act_chunk_first.resize(nodes + 1);
   uint32_t* chunk_first = Data(z.act_chunk_first);
   ParallelFor<B>("kdtree.large.chunks", nodes + 1, [=] SHEER_CPU_GPU(int64_t i) {
