@@ -226,6 +226,18 @@ TEST(CmdBadInput, HugeZeroAndOutOfRangeIndices) {
                      "far.obj:6: face index -9 out of range (4 vertices)");
 }
 
+TEST(CmdBadInput, BinaryTruncatedAndNonFiniteMtl) {
+  auto render = [](const std::string& mtl) {
+    std::string dir = TempDir();
+    WriteFile(dir + "/m.mtl", mtl);
+    WriteFile(dir + "/a.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+    return Sheer("render '" + dir + "/a.obj' --width 4 --height 4 --out '" + dir + "/out.png'");
+  };
+  ExpectOneLineError(render(std::string("newmtl a\nKd 1 1 1\n\x0e\x00\x01", 21)), "m.mtl:3: binary data");
+  ExpectOneLineError(render("newmtl a\nKd 0.5 0."), "m.mtl:2: Kd takes 1 or 3 numbers, got 2");
+  ExpectOneLineError(render("newmtl a\nKd nan 1 1\n"), "m.mtl:2: non-finite number 'nan' in Kd");
+}
+
 TEST(CmdBadInput, AMillionDegenerateTrianglesRenderWithOneWarning) {
   std::string text = "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n";
   const std::string degenerate = "f 1 1 2\n";
