@@ -609,6 +609,15 @@ void LoadObj(const std::string& obj_path, Scene* scene) {
     bounds.Grow(out.p1[i]);
     bounds.Grow(out.p2[i]);
   }
+  // Float precision: ray offsets and hit tests give the same image from 1e-5 to 1e9 units across
+  float size = MaxComponent(bounds.Extent());
+  if (size < 1e-5f || size > 1e9f) {
+    char message[160];
+    std::snprintf(message, sizeof(message),
+                  "the model is %g units across; images are right for 1e-5 to 1e9 (float precision): scale it",
+                  double(size));
+    Warning(FileLoc{obj_path}, message);
+  }
   float offset = 0.01f * Length(bounds.Extent());
   for (const auto& [key, e] : emitters) {
     if (!(e.area > 0)) continue;

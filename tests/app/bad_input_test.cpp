@@ -238,6 +238,22 @@ TEST(CmdBadInput, BinaryTruncatedAndNonFiniteMtl) {
   ExpectOneLineError(render("newmtl a\nKd nan 1 1\n"), "m.mtl:2: non-finite number 'nan' in Kd");
 }
 
+TEST(CmdBadInput, ModelsTooSmallOrTooLargeForFloatsWarn) {
+  // The same square, 1e-9, 1 and 1e12 units across: only the first and last are out of float range
+  auto square = [](const char* s) {
+    return std::string("v 0 0 0\nv ") + s + " 0 0\nv " + s + " " + s + " 0\nv 0 " + s + " 0\nf 1 2 3 4\n";
+  };
+  Outcome tiny = RenderObj("tiny.obj", square("1e-9"));
+  EXPECT_EQ(tiny.exit_code, 0) << tiny.err;
+  EXPECT_TRUE(OneLine(tiny.err) && Contains(tiny.err, "tiny.obj: the model is 1e-09 units across")) << tiny.err;
+  Outcome unit = RenderObj("unit.obj", square("1"));
+  EXPECT_EQ(unit.exit_code, 0) << unit.err;
+  EXPECT_EQ(unit.err, "");
+  Outcome huge = RenderObj("huge.obj", square("1e12"));
+  EXPECT_EQ(huge.exit_code, 0) << huge.err;
+  EXPECT_TRUE(OneLine(huge.err) && Contains(huge.err, "huge.obj: the model is 1e+12 units across")) << huge.err;
+}
+
 TEST(CmdBadInput, AMillionDegenerateTrianglesRenderWithOneWarning) {
   std::string text = "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n";
   const std::string degenerate = "f 1 1 2\n";
