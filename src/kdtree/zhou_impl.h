@@ -698,34 +698,44 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
       }
     }
     // Depth-first over the subtree, preorder; the right child's index is patched into its parent.
-    // `clipped`: the triangles whose small-root box leaves the cell (perfect splits clip them to it)
+    // `clipped`: the triangles whose small-root box leaves the cell, with their exact boxes (the
+    // part inside the cell, perfect splits) in `exact`: a left child finds them there (it follows its
+    // parent), a right child in `pool` (a stack: the pending right children's boxes, newest on top),
+    // or, where the pool was full, clips them again.
+    constexpr uint32_t kBoxesInPlace = 0xffffffffu, kBoxesReclip = 0xfffffffeu;
+    constexpr uint32_t kPoolSize = 2 * kLargeNodeSize;
     struct Item {
       uint64_t set, clipped;
       Aabb cell;
-      uint32_t depth, parent;
+      uint32_t depth, parent, boxes;
     };
     Item stack[kMaxTreeDepth + 4];
-    Aabb exact[kLargeNodeSize];
+    Aabb exact[kLargeNodeSize], exact_above[kLargeNodeSize], pool[kPoolSize];
+    uint32_t pool_top = 0;
     ClippedPlanes planes;
     int sp = 0;
-    stack[sp++] = {all, 0, sr_cell[r], sr_depth[r], kNoParent};
+    stack[sp++] = {all, 0, sr_cell[r], sr_depth[r], kNoParent, kBoxesInPlace};
     uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
     while (sp > 0) {
       Item it = stack[--sp];
       uint32_t me = used_nodes++;
       if (it.parent != kNoParent) out_nodes[it.parent].bits |= me << 2;
-      // Perfect splits: each clipped triangle's box is its part inside the cell; one that misses the
-      // cell is dropped
-      for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
-        int j = LowestBit(bits);
-        uint32_t t = sref_tri[first + j];
-        exact[j] = ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], it.cell));
-        if (exact[j].Empty()) {
-          it.set &= ~(uint64_t(1) << j);
-          --pending_refs;
+      if (it.boxes == kBoxesReclip) {
+        for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
+          int j = LowestBit(bits);
+          uint32_t t = sref_tri[first + j];
+          exact[j] = ClipTriangleToBox(tris.p0[t], tris.p1[t], tris.p2[t], Intersection(boxes[j], it.cell));
+          if (exact[j].Empty()) {
+            it.set &= ~(uint64_t(1) << j);
+            --pending_refs;
+          }
         }
+        it.clipped &= it.set;
+      } else if (it.boxes != kBoxesInPlace) {
+        uint32_t k = it.boxes;
+        for (uint64_t bits = it.clipped; bits; bits &= bits - 1) exact[LowestBit(bits)] = pool[k++];
+        pool_top = it.boxes;
       }
-      it.clipped &= it.set;
       uint64_t plain = it.set & ~it.clipped;
       int count = Popcount(it.set);
       // Eq. (6): SAH(x) = C_ts + (|L & set| A_L + |R & set| A_R) / A, candidates strictly inside:
@@ -805,15 +815,35 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
           MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
                   cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates, cand_count[axis], all, s);
       uint64_t set_below = pm.below & plain, set_above = pm.above & plain;
-      uint64_t clipped = it.clipped | (set_below & set_above);
       for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
         int j = LowestBit(bits);
         if (GoesBelow(exact[j], axis, s)) set_below |= uint64_t(1) << j;
         if (GoesAbove(exact[j], axis, s)) set_above |= uint64_t(1) << j;
       }
-      pending_refs += uint32_t(best_below + best_above) - uint32_t(count);
-      stack[sp++] = {set_above, set_above & clipped, cell_above, it.depth + 1, me};
-      stack[sp++] = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent};
+      // Perfect splits: a straddling triangle is clipped to its box and split at the plane, giving
+      // its exact box on each side (a side it misses drops it)
+      uint64_t straddle = set_below & set_above, clipped = it.clipped | straddle;
+      for (uint64_t bits = straddle; bits; bits &= bits - 1) {
+        int j = LowestBit(bits);
+        uint64_t bit = uint64_t(1) << j;
+        uint32_t t = sref_tri[first + j];
+        Aabb box = it.clipped & bit ? exact[j] : boxes[j];
+        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], box, axis, s, &exact[j], &exact_above[j]);
+        if (exact[j].Empty()) set_below &= ~bit;
+        if (exact_above[j].Empty()) set_above &= ~bit;
+      }
+      // The right child's boxes onto the pool, the left child's stay in place
+      uint64_t clipped_above = clipped & set_above;
+      bool to_pool = pool_top + uint32_t(Popcount(clipped_above)) <= kPoolSize;
+      uint32_t above_boxes = to_pool ? pool_top : kBoxesReclip;
+      if (to_pool)
+        for (uint64_t bits = clipped_above; bits; bits &= bits - 1) {
+          int j = LowestBit(bits);
+          pool[pool_top++] = straddle & (uint64_t(1) << j) ? exact_above[j] : exact[j];
+        }
+      pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
+      stack[sp++] = {set_above, clipped_above, cell_above, it.depth + 1, me, above_boxes};
+      stack[sp++] = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace};
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;
