@@ -72,9 +72,10 @@ SHEER_CPU_GPU inline void EdgeFunctionsInDouble(float ax, float ay, float bx, fl
   *w = float(double(bx) * double(ay) - double(by) * double(ax));
 }
 
-// Watertight ray-triangle test of a prepared ray. Records a hit with t in (tmin, hit->t).
-SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, const LeafTriangle& tri, float tmin,
-                                                  Hit* hit) {
+// Watertight ray-triangle test of a prepared ray's line: false where the line misses the
+// triangle; otherwise its distance t (of either sign) and the barycentric weights of p1 and p2.
+SHEER_CPU_GPU SHEER_INLINE bool LineCrossesTriangle(const WatertightRay& ray, const LeafTriangle& tri, float* t,
+                                                    float* b1, float* b2) {
   if (!ray.valid) return false;
   const float* a = tri.v;
   const float* b = tri.v + 3;
@@ -100,11 +101,20 @@ SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, cons
   if (det == 0) return false;
   float t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
   float inv_det = 1.0f / det;
-  float t = t_scaled * inv_det;
-  if (!(t > tmin) || !(t < hit->t)) return false;
+  *t = t_scaled * inv_det;
+  *b1 = v * inv_det;
+  *b2 = w * inv_det;
+  return true;
+}
+
+// Watertight ray-triangle test of a prepared ray. Records a hit with t in (tmin, hit->t).
+SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, const LeafTriangle& tri, float tmin,
+                                                  Hit* hit) {
+  float t, b1, b2;
+  if (!LineCrossesTriangle(ray, tri, &t, &b1, &b2) || !(t > tmin) || !(t < hit->t)) return false;
   hit->t = t;
-  hit->u = v * inv_det;
-  hit->v = w * inv_det;
+  hit->u = b1;
+  hit->v = b2;
   return true;
 }
 
@@ -155,8 +165,8 @@ constexpr int kTraversalStackSize = kMaxTreeDepth + 4;
 // leaf over its interval and returns the distance past which nothing more is wanted (the closest
 // hit so far, or a negative value to stop); nodes that start beyond it are skipped.
 template <class F>
-SHEER_CPU_GPU void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float t0, float t1, F leaf,
-                                  TraversalCounters* counters = nullptr) {
+SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray& ray, float t0, float t1, F leaf,
+                                               TraversalCounters* counters = nullptr) {
   if (tree.node_count == 0 || tree.bounds.Empty() || !RayBoxInterval(ray, tree.bounds, &t0, &t1)) return;
   struct Entry {
     uint32_t node;
@@ -230,20 +240,43 @@ struct GatheredLeafTriangles {
   SHEER_CPU_GPU const LeafTriangle& operator[](uint32_t ref) const { return refs[ref]; }
 };
 
-// Closest hit with t in (tmin, tmax); false where the ray hits nothing.
+// The triangles a ray tested lately (a direct-mapped mailbox, Amanatides and Woo 1987): a triangle
+// lies in many leaves (about 8 references per triangle in the default scene), and neighbouring
+// leaves the ray crosses share most of theirs. Seen() records the triangle and says whether it
+// was there already.
+constexpr uint32_t kMailboxSize = 16;
+
+struct Mailbox {
+  uint32_t tri[kMailboxSize];
+  SHEER_CPU_GPU Mailbox() {
+    for (uint32_t i = 0; i < kMailboxSize; ++i) tri[i] = kNoTriangle;
+  }
+  SHEER_CPU_GPU bool Has(uint32_t t) const { return tri[t % kMailboxSize] == t; }
+  SHEER_CPU_GPU void Add(uint32_t t) { tri[t % kMailboxSize] = t; }
+  SHEER_CPU_GPU bool Seen(uint32_t t) {
+    if (Has(t)) return true;
+    Add(t);
+    return false;
+  }
+};
+
+// Closest hit with t in (tmin, tmax); false where the ray hits nothing. A triangle tested once
+// is not tested again in a later leaf: its answer cannot change (the test ignores leaf bounds).
 template <class L>
 SHEER_CPU_GPU bool IntersectClosest(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmin, float tmax,
                                     Hit* hit, TraversalCounters* counters = nullptr) {
   hit->t = tmax;
   hit->tri = kNoTriangle;
   WatertightRay wray = MakeWatertightRay(ray);
+  Mailbox tested;
   TraverseLeaves(
       tree, ray, tmin > 0 ? tmin : 0, tmax,
       [&](KdNode n, float, float) {
-        // Test the leaf's triangles
+        // Test the leaf's triangles not tested before
         uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
         for (uint32_t k = first; k < last; ++k) {
           const auto& tri = leaf_tris[k];
+          if (tested.Seen(tri.tri)) continue;
           if (IntersectTriangle(wray, tri, tmin, hit)) hit->tri = tri.tri;
         }
         if (counters) counters->triangles += last - first;
@@ -290,6 +323,7 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
   float last_t = 0;
   int surfaces = 0;
   WatertightRay wray = MakeWatertightRay(ray);
+  Mailbox missed;  // triangles no later leaf can count: the line misses them, or they lie behind last_t
   TraverseLeaves(tree, ray, 0.0f, tmax, [&](KdNode n, float, float t1) {
     uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     float leaf_end = t1 * (1 + kIntervalSlack);
@@ -300,9 +334,13 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
     bool overflow = false;
     for (uint32_t k = first; k < last; ++k) {
       const auto& tri = leaf_tris[k];
+      if (missed.Has(tri.tri)) continue;
       Hit hit;
-      hit.t = leaf_end;
-      if (!IntersectTriangle(wray, tri, last_t, &hit)) continue;
+      if (!LineCrossesTriangle(wray, tri, &hit.t, &hit.u, &hit.v) || !(hit.t > last_t)) {
+        missed.Add(tri.tri);
+        continue;
+      }
+      if (!(hit.t < leaf_end)) continue;
       hit.tri = tri.tri;
       if (crossings == kLeafCrossings) {
         overflow = true;
