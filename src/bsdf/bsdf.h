@@ -50,12 +50,29 @@ SHEER_CPU_GPU inline float GlossyAlpha(const Material& m) {
 
 }  // namespace detail
 
-SHEER_CPU_GPU inline Vec3 EvalBsdf(const Material& m, Vec3 wo, Vec3 wi) {
+// A material seen from wo at one shading point, for EvalBsdf toward many wi (one per light):
+// the two-sided flip and the woven lobes' wo terms, computed once.
+struct OutgoingBsdf {
+  const Material* m = nullptr;
+  Vec3 wo;
+  bool flip = false;
+  WovenOutgoing woven;
+};
+
+SHEER_CPU_GPU inline OutgoingBsdf MakeOutgoingBsdf(const Material& m, Vec3 wo) {
+  OutgoingBsdf b;
+  b.m = &m;
+  b.flip = wo.z < 0;
+  b.wo = b.flip ? -wo : wo;
+  if (m.type == MaterialType::kWoven) b.woven = MakeWovenOutgoing(m, b.wo);
+  return b;
+}
+
+SHEER_CPU_GPU inline Vec3 EvalBsdf(const OutgoingBsdf& b, Vec3 wi) {
+  const Material& m = *b.m;
   if (m.type == MaterialType::kMirror || m.type == MaterialType::kGlass) return Vec3(0);
-  if (wo.z < 0) {
-    wo = -wo;
-    wi = -wi;
-  }
+  Vec3 wo = b.wo;
+  if (b.flip) wi = -wi;
   switch (m.type) {
     case MaterialType::kLambert:
       return wi.z > 0 ? m.color * kInvPi : Vec3(0);
@@ -63,10 +80,14 @@ SHEER_CPU_GPU inline Vec3 EvalBsdf(const Material& m, Vec3 wo, Vec3 wi) {
       if (wi.z <= 0) return Vec3(0);
       return m.specular * detail::GgxReflection(wo, wi, detail::GlossyAlpha(m)) + detail::GlossyBase(m) * kInvPi;
     case MaterialType::kWoven:
-      return EvalWoven(m, wo, wi);
+      return EvalWoven(m, b.woven, wi);
     default:
       return Vec3(0);
   }
+}
+
+SHEER_CPU_GPU inline Vec3 EvalBsdf(const Material& m, Vec3 wo, Vec3 wi) {
+  return EvalBsdf(MakeOutgoingBsdf(m, wo), wi);
 }
 
 SHEER_CPU_GPU inline SpecularLobes Specular(const Material& m, Vec3 wo) {

@@ -56,15 +56,44 @@ SHEER_CPU_GPU inline Vec3 ScatteringShare(const WovenParams& p, Vec3 wo, Vec3 wi
   return Min(Vec3(1) - DeltaTransmission(p, wo), Vec3(1) - DeltaTransmission(p, wi));
 }
 
+// What the woven BSDF computes from wo alone (and the material), once per shading point for
+// every light: 1 - Td(wo), Smith's Lambda(wo), the body lobe's 1 - E_ss(wo) and pi (1 - E_avg).
+struct WovenOutgoing {
+  Vec3 wo;
+  float alpha = 0, eta = 0, f0 = 0;
+  Vec3 open_o;          // 1 - Td(wo)
+  float lambda_o = 0;   // Lambda(wo)
+  float lost_o = 0;     // max(0, 1 - E_ss(wo))
+  float body_norm = 0;  // pi (1 - E_avg)
+};
+
+SHEER_CPU_GPU inline WovenOutgoing MakeWovenOutgoing(const Material& m, Vec3 wo) {
+  WovenOutgoing o;
+  o.wo = wo;
+  float r = WovenRoughness(m);
+  o.alpha = WovenAlpha(m);
+  o.eta = WovenEta(m);
+  o.f0 = F0FromIor(o.eta);
+  o.open_o = Vec3(1) - DeltaTransmission(m.woven, wo);
+  o.lambda_o = SmithLambda(wo, o.alpha);
+  o.lost_o = fmaxf(0.0f, 1 - TabulatedSingleScattering(wo.z, r, o.eta));
+  o.body_norm = kPi * (1 - TabulatedAverageSingleScattering(r, o.eta));
+  return o;
+}
+
 // Glossy reflection off the yarn surface: fR = F(wo.h) D(h) G2(wo, wi) / (4 |wo.z| |wi.z|).
-SHEER_CPU_GPU inline float GlossyReflection(const Material& m, Vec3 wo, Vec3 wi) {
+SHEER_CPU_GPU inline float GlossyReflection(const WovenOutgoing& o, Vec3 wi) {
+  Vec3 wo = o.wo;
   if (wo.z <= 0 || wi.z <= 0) return 0;
   Vec3 h = wo + wi;
   if (LengthSquared(h) == 0) return 0;
   h = Normalize(h);
-  float alpha = WovenAlpha(m);
-  float f = SchlickFresnel(F0FromIor(WovenEta(m)), Dot(wo, h));
-  return f * GgxD(h, alpha) * SmithG2(wo, wi, alpha) / (4 * wo.z * wi.z);
+  float f = SchlickFresnel(o.f0, Dot(wo, h));
+  float g2 = 1 / (1 + o.lambda_o + SmithLambda(wi, o.alpha));
+  return f * GgxD(h, o.alpha) * g2 / (4 * wo.z * wi.z);
+}
+SHEER_CPU_GPU inline float GlossyReflection(const Material& m, Vec3 wo, Vec3 wi) {
+  return GlossyReflection(MakeWovenOutgoing(m, wo), wi);
 }
 
 // The direction inside the yarn that leaves through the flat far side as wi (wi.z < 0).
@@ -76,9 +105,10 @@ SHEER_CPU_GPU inline Vec3 InternalDirection(Vec3 wi, float eta) {
 // Eq. (2) as a thin sheet: enter through the rough yarn surface (Walter et al. 2007), leave through
 // the far side, with Walter's n2^2 radiance factor undone on exit. wi.z < 0.
 // fT = (1 - F(wi.z)) (wo.h)|t.h| / (|wo.z||t.z|) (1 - F(wo.h)) G2(wo, t) D(h) / (wo.h + eta t.h)^2.
-SHEER_CPU_GPU inline float RefractedTransmission(const Material& m, Vec3 wo, Vec3 wi) {
+SHEER_CPU_GPU inline float RefractedTransmission(const WovenOutgoing& o, Vec3 wi) {
+  Vec3 wo = o.wo;
   if (wo.z <= 0 || wi.z >= 0) return 0;
-  float eta = WovenEta(m);
+  float eta = o.eta;
   Vec3 t = InternalDirection(wi, eta);
   Vec3 h = wo + t * eta;
   if (LengthSquared(h) == 0) return 0;
@@ -86,37 +116,42 @@ SHEER_CPU_GPU inline float RefractedTransmission(const Material& m, Vec3 wo, Vec
   if (h.z < 0) h = -h;
   float cos_oh = Dot(wo, h), cos_th = Dot(t, h);
   if (cos_oh <= 0 || cos_th >= 0) return 0;
-  float alpha = WovenAlpha(m);
-  float f0 = F0FromIor(eta);
   float denom = cos_oh + eta * cos_th;
-  float walter = cos_oh * -cos_th / (wo.z * -t.z) * (1 - SchlickFresnel(f0, cos_oh)) * SmithG2(wo, t, alpha) *
-                 GgxD(h, alpha) / (denom * denom);
-  return (1 - SchlickFresnel(f0, wi.z)) * walter;
+  float g2 = 1 / (1 + o.lambda_o + SmithLambda(t, o.alpha));
+  float walter =
+      cos_oh * -cos_th / (wo.z * -t.z) * (1 - SchlickFresnel(o.f0, cos_oh)) * g2 * GgxD(h, o.alpha) / (denom * denom);
+  return (1 - SchlickFresnel(o.f0, wi.z)) * walter;
+}
+SHEER_CPU_GPU inline float RefractedTransmission(const Material& m, Vec3 wo, Vec3 wi) {
+  return RefractedTransmission(MakeWovenOutgoing(m, wo), wi);
 }
 
 // Body scattering: the energy single scattering loses, 1 - E_ss, returned as a reciprocal lobe
 // (1 - E_ss(wo))(1 - E_ss(wi)) / (pi (1 - E_avg)), reflected with weight 1 - t_ms and transmitted
 // with weight t_ms. For every wo its albedo is exactly 1 - E_ss(wo).
-SHEER_CPU_GPU inline float BodyScattering(const Material& m, Vec3 wo, Vec3 wi) {
-  if (wo.z <= 0 || wi.z == 0) return 0;
-  float r = WovenRoughness(m), eta = WovenEta(m);
-  float norm = kPi * (1 - TabulatedAverageSingleScattering(r, eta));
-  if (norm <= 1e-6f) return 0;
-  float lost_o = fmaxf(0.0f, 1 - TabulatedSingleScattering(wo.z, r, eta));
-  float lost_i = fmaxf(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), r, eta));
+SHEER_CPU_GPU inline float BodyScattering(const Material& m, const WovenOutgoing& o, Vec3 wi) {
+  if (o.wo.z <= 0 || wi.z == 0) return 0;
+  if (o.body_norm <= 1e-6f) return 0;
+  float lost_i = fmaxf(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), WovenRoughness(m), o.eta));
   float side = wi.z > 0 ? 1 - m.woven.t_ms : m.woven.t_ms;
-  return lost_o * lost_i * side / norm;
+  return o.lost_o * lost_i * side / o.body_norm;
+}
+SHEER_CPU_GPU inline float BodyScattering(const Material& m, Vec3 wo, Vec3 wi) {
+  return BodyScattering(m, MakeWovenOutgoing(m, wo), wi);
 }
 
 // The non-delta woven BSDF S [c_s fR + c_t fT + c_ms fms] (wo.z >= 0). Lobe colours: the surface
 // reflection stays white (c_s = 1); light that enters the yarn takes its colour (c_t = c_ms = colour).
 // With colour 1 every lobe keeps its full energy.
-SHEER_CPU_GPU inline Vec3 EvalWoven(const Material& m, Vec3 wo, Vec3 wi) {
-  Vec3 share = ScatteringShare(m.woven, wo, wi);
+SHEER_CPU_GPU inline Vec3 EvalWoven(const Material& m, const WovenOutgoing& o, Vec3 wi) {
+  Vec3 share = Min(o.open_o, Vec3(1) - DeltaTransmission(m.woven, wi));
   if (MaxComponent(share) <= 0) return Vec3(0);
-  float body = BodyScattering(m, wo, wi);
-  if (wi.z > 0) return share * (Vec3(GlossyReflection(m, wo, wi)) + m.color * body);
-  return share * m.color * (RefractedTransmission(m, wo, wi) + body);
+  float body = BodyScattering(m, o, wi);
+  if (wi.z > 0) return share * (Vec3(GlossyReflection(o, wi)) + m.color * body);
+  return share * m.color * (RefractedTransmission(o, wi) + body);
+}
+SHEER_CPU_GPU inline Vec3 EvalWoven(const Material& m, Vec3 wo, Vec3 wi) {
+  return EvalWoven(m, MakeWovenOutgoing(m, wo), wi);
 }
 
 // Every term of the woven BSDF at one pair of directions (wo.z >= 0), for tools and tests.

@@ -65,6 +65,7 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
   const Material& m = scene.materials[sp.material];
   Vec3 wo = sp.frame.ToLocal(-d);
   Vec3 L = m.emission + AmbientReflectance(m) * scene.ambient;
+  OutgoingBsdf bsdf = MakeOutgoingBsdf(m, wo);
   for (uint32_t k = 0; k < scene.light_count; ++k) {
     const PointLight& light = scene.lights[k];
     Vec3 to_light = light.position - sp.p;
@@ -72,7 +73,7 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
     if (!(dist2 > 0)) continue;
     Vec3 wi_world = to_light / sqrtf(dist2);
     Vec3 wi = sp.frame.ToLocal(wi_world);
-    Vec3 f = EvalBsdf(m, wo, wi);
+    Vec3 f = EvalBsdf(bsdf, wi);
     if (!(MaxComponent(f) > 0)) continue;
     Vec3 o = OffsetRayOrigin(sp.p, sp.ng, wi_world);
     Vec3 tr = Transmittance(tree, leaf_tris, Ray{o, wi_world}, Length(light.position - o),
