@@ -92,11 +92,10 @@ class ReferenceBuild {
       bool a = p.box.hi[s.axis] > s.pos;
       side_[p.tri] = b && a ? kBoth : b ? kBelow : kAbove;
       if (b && a) {
-        Aabb pb = p.box, pa = p.box;
-        pb.hi[s.axis] = s.pos;
-        pa.lo[s.axis] = s.pos;
-        Aabb cb = ClipTriangleToBox(tris_.p0[p.tri], tris_.p1[p.tri], tris_.p2[p.tri], pb);
-        Aabb ca = ClipTriangleToBox(tris_.p0[p.tri], tris_.p1[p.tri], tris_.p2[p.tri], pa);
+        // Clipped once and split at the plane (the crossing points on both sides, so rounding
+        // never loses a sliver at the plane)
+        Aabb cb, ca;
+        SplitClippedTriangle(tris_.p0[p.tri], tris_.p1[p.tri], tris_.p2[p.tri], p.box, s.axis, s.pos, &cb, &ca);
         if (!cb.Empty()) {
           below.prims.push_back({p.tri, cb});
           AddEvents(below.prims.back(), below_new);
