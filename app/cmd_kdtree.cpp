@@ -32,6 +32,7 @@ struct KdtreeOptions {
   int repeat = 1;
   int validate = 0;
   double time = 1.0;
+  bool perfect_splits = false;
   bool json = false;
 };
 
@@ -218,9 +219,10 @@ int Run(const KdtreeOptions& o) {
   std::vector<double> zhou_ms;
   std::vector<KdBuildStats> zhou_stats;
   if (backend == BackendKind::kCuda) {
-    BuildZhouOnCuda(world, o.repeat, &zhou, &zhou_ms);
+    BuildZhouOnCuda(world, o.repeat, o.perfect_splits, &zhou, &zhou_ms);
   } else {
     ZhouBuilder<CpuBackend> builder;
+    builder.perfect_splits = o.perfect_splits;
     for (int i = 0; i < o.repeat; ++i) {
       builder.Build(view, &zhou);
       zhou_ms.push_back(zhou.stats.total_ms);
@@ -249,6 +251,7 @@ int Run(const KdtreeOptions& o) {
     j["backend"] = BackendName(backend);
     j["threads"] = ThreadCount();
     j["repeat"] = o.repeat;
+    j["perfect_splits"] = o.perfect_splits;
     j["triangles"] = world.size();
     j["stage_ms"] = {{"init", z.init_ms}, {"large", z.large_ms}, {"small", z.small_ms}, {"output", z.output_ms}};
     j["large_levels"] = z.large_levels;
@@ -313,6 +316,8 @@ CommandRunner AddKdtreeCommand(CLI::App& app) {
   command->add_option("--time", options->time, "Simulated seconds of the curtain before the build")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  command->add_flag("--perfect-splits", options->perfect_splits,
+                    "Zhou small-node stage with perfect splits (better SAH, slower; the frame loop builds without)");
   command->add_flag("--json", options->json, "Print the statistics as one JSON object");
   return [options]() -> int { return Run(*options); };
 }

@@ -6,10 +6,12 @@ namespace sheer {
 
 template class ZhouBuilder<CudaBackend>;
 
-void BuildZhouOnCuda(const Triangles& tris, int repeat, KdTree<CpuBackend>* tree, std::vector<double>* build_ms) {
+void BuildZhouOnCuda(const Triangles& tris, int repeat, bool perfect_splits, KdTree<CpuBackend>* tree,
+                     std::vector<double>* build_ms) {
   TriangleBuffers<CudaBackend> buffers;
   buffers.Upload(tris);
   ZhouBuilder<CudaBackend> builder;
+  builder.perfect_splits = perfect_splits;
   KdTree<CudaBackend> device_tree;
   for (int i = 0; i < repeat; ++i) {
     builder.Build(buffers.View(), &device_tree);

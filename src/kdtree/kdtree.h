@@ -117,6 +117,12 @@ class ZhouBuilder {
 
   void Build(const TriangleView& tris, KdTree<B>* tree);
 
+  // Perfect splits in the small-node stage: triangles whose small-root box leaves a node's cell are
+  // clipped to it and scored with their exact boxes. Off, the candidates are the boxes clipped
+  // once at the small root (Zhou et al.): a little worse SAH, a several times cheaper small stage
+  // on a dense curtain (docs/kdtree.md), so the per-frame rebuild runs without them.
+  bool perfect_splits = false;
+
  private:
   std::unique_ptr<ZhouBuffers<B>> buffers_;
 };
@@ -137,7 +143,8 @@ KdTreeShape AnalyzeKdTree(const KdNode* nodes, uint32_t node_count, uint32_t ind
 
 // Builds the Zhou tree of host triangles `repeat` times on the CUDA backend and copies the last
 // tree back; build_ms gets each build's time. Throws sheer::Error in builds without CUDA.
-void BuildZhouOnCuda(const Triangles& tris, int repeat, KdTree<CpuBackend>* tree, std::vector<double>* build_ms);
+void BuildZhouOnCuda(const Triangles& tris, int repeat, bool perfect_splits, KdTree<CpuBackend>* tree,
+                     std::vector<double>* build_ms);
 
 // Copies a tree's nodes and indices to host memory.
 template <class B>

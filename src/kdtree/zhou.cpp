@@ -6,7 +6,7 @@ namespace sheer {
 template class ZhouBuilder<CpuBackend>;
 
 #if !SHEER_HAS_CUDA
-void BuildZhouOnCuda(const Triangles&, int, KdTree<CpuBackend>*, std::vector<double>*) {
+void BuildZhouOnCuda(const Triangles&, int, bool, KdTree<CpuBackend>*, std::vector<double>*) {
   throw Error("this build has no CUDA backend");
 }
 #endif

@@ -601,7 +601,7 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
-void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
+void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B>& z) {
   uint32_t roots = uint32_t(z.sr_cell.size());
   z.sr_node_budget.resize(roots + 1);
   z.sr_ref_budget.resize(roots + 1);
@@ -822,7 +822,7 @@ void SmallNodeStage(const TriangleView& tris, ZhouBuffers<B>& z) {
       }
       // Perfect splits: a straddling triangle is clipped to its box and split at the plane, giving
       // its exact box on each side (a side it misses drops it)
-      uint64_t straddle = set_below & set_above, clipped = it.clipped | straddle;
+      uint64_t straddle = perfect_splits ? set_below & set_above : 0, clipped = it.clipped | straddle;
       for (uint64_t bits = straddle; bits; bits &= bits - 1) {
         int j = LowestBit(bits);
         uint64_t bit = uint64_t(1) << j;
@@ -1013,7 +1013,7 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   }
   auto t_large = Clock::now();
 
-  SmallNodeStage<B>(tris, z);
+  SmallNodeStage<B>(tris, perfect_splits, z);
   auto t_small = Clock::now();
 
   OutputStage<B>(z, tree);

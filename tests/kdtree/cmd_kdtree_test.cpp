@@ -30,15 +30,19 @@ nlohmann::json RunKdtreeJson(const std::string& arguments) {
   return brace == std::string::npos ? nlohmann::json() : nlohmann::json::parse(r.output.substr(brace));
 }
 
-// The default scene (room and the curtain after 1 s of wind): the Zhou tree within 1.10x of the
-// reference's SAH cost and 1.15x of its traversal cost, no mismatches.
+// The default scene (room and the curtain after 1 s of wind): the Zhou tree, as the frame loop
+// builds it and with perfect splits, within 1.10x of the reference's SAH cost and 1.15x of its
+// traversal cost, no mismatches.
 TEST(KdtreeCommand, DefaultSceneTreeIsCloseToTheReference) {
-  nlohmann::json j = RunKdtreeJson("--validate 1000");
-  ASSERT_TRUE(j.contains("sah_ratio"));
-  EXPECT_EQ(j["mismatches"], 0);
-  EXPECT_EQ(j["reference_mismatches"], 0);
-  EXPECT_LT(j["sah_ratio"].get<double>(), 1.10);
-  EXPECT_LT(j["traversal_cost_ratio"].get<double>(), 1.15);
+  for (const char* mode : {"", " --perfect-splits"}) {
+    nlohmann::json j = RunKdtreeJson(std::string("--validate 1000") + mode);
+    ASSERT_TRUE(j.contains("sah_ratio")) << mode;
+    EXPECT_EQ(j["perfect_splits"], *mode != 0);
+    EXPECT_EQ(j["mismatches"], 0) << mode;
+    EXPECT_EQ(j["reference_mismatches"], 0) << mode;
+    EXPECT_LT(j["sah_ratio"].get<double>(), 1.10) << mode;
+    EXPECT_LT(j["traversal_cost_ratio"].get<double>(), 1.15) << mode;
+  }
 }
 
 TEST(KdtreeCommand, BuildsAndValidatesSyntheticScenes) {

@@ -18,9 +18,10 @@ struct Built {
   KdTree<CpuBackend> zhou, reference;
 };
 
-Built BuildBoth(const TestMesh& mesh, bool reference = true) {
+Built BuildBoth(const TestMesh& mesh, bool reference = true, bool perfect_splits = false) {
   Built b;
   ZhouBuilder<CpuBackend> builder;
+  builder.perfect_splits = perfect_splits;
   builder.Build(mesh.View(), &b.zhou);
   if (reference) BuildReferenceKdTree(mesh.View(), &b.reference);
   return b;
@@ -182,20 +183,23 @@ TEST(KdTree, SameTreeForOneAndTwoThreads) {
     AddTriangle(&t, c, c + RandomDirection(rng) * 0.3f, c + RandomDirection(rng) * 0.3f);
   }
   TestMesh mesh(t);
-  KdTree<CpuBackend> trees[2];
-  for (int threads : {1, 2}) {
-    SetThreadCount(threads);
-    ZhouBuilder<CpuBackend> builder;
-    builder.Build(mesh.View(), &trees[threads - 1]);
+  for (bool perfect_splits : {false, true}) {
+    KdTree<CpuBackend> trees[2];
+    for (int threads : {1, 2}) {
+      SetThreadCount(threads);
+      ZhouBuilder<CpuBackend> builder;
+      builder.perfect_splits = perfect_splits;
+      builder.Build(mesh.View(), &trees[threads - 1]);
+    }
+    SetThreadCount(0);
+    ASSERT_EQ(trees[0].nodes.size(), trees[1].nodes.size());
+    ASSERT_EQ(trees[0].indices.size(), trees[1].indices.size());
+    for (size_t i = 0; i < trees[0].nodes.size(); ++i) {
+      ASSERT_EQ(trees[0].nodes[i].bits, trees[1].nodes[i].bits) << "node " << i << ", perfect " << perfect_splits;
+      ASSERT_EQ(trees[0].nodes[i].data, trees[1].nodes[i].data) << "node " << i << ", perfect " << perfect_splits;
+    }
+    EXPECT_TRUE(trees[0].indices == trees[1].indices);
   }
-  SetThreadCount(0);
-  ASSERT_EQ(trees[0].nodes.size(), trees[1].nodes.size());
-  ASSERT_EQ(trees[0].indices.size(), trees[1].indices.size());
-  for (size_t i = 0; i < trees[0].nodes.size(); ++i) {
-    ASSERT_EQ(trees[0].nodes[i].bits, trees[1].nodes[i].bits) << "node " << i;
-    ASSERT_EQ(trees[0].nodes[i].data, trees[1].nodes[i].data) << "node " << i;
-  }
-  EXPECT_TRUE(trees[0].indices == trees[1].indices);
 }
 
 TEST(KdTree, RebuildReusesBuffersAndGivesTheSameTree) {
@@ -240,7 +244,7 @@ TEST(KdTree, ZhouSahCostIsCloseToTheReference) {
   }
   for (auto& [name, t] : scenes) {
     TestMesh mesh(t);
-    Built b = BuildBoth(mesh);
+    Built b = BuildBoth(mesh, true, true);
     double ratio = b.zhou.stats.sah_cost / b.reference.stats.sah_cost;
     std::vector<Ray> rays = TestRays(t, 2000, 1000, 14);
     double zhou_cost = TraversalCostPerRay(b.zhou, mesh.View(), rays);
@@ -351,7 +355,7 @@ TEST(KdTree, CudaBuildsTheSameTreeAsTheCpu) {
   ZhouBuilder<CpuBackend> builder;
   builder.Build(mesh.View(), &cpu);
   std::vector<double> ms;
-  BuildZhouOnCuda(t, 2, &cuda, &ms);
+  BuildZhouOnCuda(t, 2, false, &cuda, &ms);
   ASSERT_EQ(cpu.nodes.size(), cuda.nodes.size());
   for (size_t i = 0; i < cpu.nodes.size(); ++i) {
     ASSERT_EQ(cpu.nodes[i].bits, cuda.nodes[i].bits) << "node " << i;
