@@ -5,8 +5,6 @@
 
 namespace sheer {
 
-namespace {
-
 void AddTriangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c) {
   Vec3 n = Cross(b - a, c - a);
   n = LengthSquared(n) > 0 ? Normalize(n) : Vec3(0, 0, 1);
@@ -25,6 +23,19 @@ void AddGrid(Triangles* t, Vec3 origin, Vec3 u, Vec3 v, int nu, int nv) {
       AddTriangle(t, p00, p11, p01);
     }
 }
+
+void AddTouchingGridCubes(Triangles* t, int n) {
+  for (float x0 : {0.0f, 1.0f}) {
+    AddGrid(t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), n, n);
+    AddGrid(t, Vec3(x0, 0, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), n, n);
+    AddGrid(t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), n, n);
+    AddGrid(t, Vec3(x0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), n, n);
+    AddGrid(t, Vec3(x0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), n, n);
+    AddGrid(t, Vec3(x0 + 1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), n, n);
+  }
+}
+
+namespace {
 
 // x, y, z drawn in that order (a constructor's arguments have no evaluation order).
 Vec3 RandomIn(Rng& rng, float lo, float hi) {
@@ -62,16 +73,7 @@ Triangles SyntheticScene(const std::string& name) {
       AddTriangle(&t, a, b, c + RandomDirection(rng) * size);
     }
   } else if (name == "coplanar") {
-    // Two touching unit cubes whose faces are 24 x 24 grids: coplanar triangles sharing edges, and
-    // the shared face twice
-    for (float x0 : {0.0f, 1.0f}) {
-      AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), 24, 24);
-      AddGrid(&t, Vec3(x0, 0, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), 24, 24);
-      AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 24, 24);
-      AddGrid(&t, Vec3(x0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 24, 24);
-      AddGrid(&t, Vec3(x0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 24, 24);
-      AddGrid(&t, Vec3(x0 + 1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 24, 24);
-    }
+    AddTouchingGridCubes(&t, 24);
   } else {
     std::string known;
     for (const std::string& n : SyntheticSceneNames()) known += (known.empty() ? "" : ", ") + n;

@@ -81,15 +81,7 @@ TEST(KdTree, RandomTriangleSoup) {
 
 TEST(KdTree, SubdividedCubeWithCoplanarTouchingFaces) {
   Triangles t;
-  // Two touching cubes whose faces are grids (many coplanar triangles sharing edges)
-  for (float x0 : {0.0f, 1.0f}) {
-    AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), 12, 12);
-    AddGrid(&t, Vec3(x0, 0, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), 12, 12);
-    AddGrid(&t, Vec3(x0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 12, 12);
-    AddGrid(&t, Vec3(x0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), 12, 12);
-    AddGrid(&t, Vec3(x0, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 12, 12);
-    AddGrid(&t, Vec3(x0 + 1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), 12, 12);
-  }
+  AddTouchingGridCubes(&t, 12);
   TestMesh mesh(t);
   ExpectMatchesBruteForce(mesh, TestRays(t, 1500, 2500, 5));
 }

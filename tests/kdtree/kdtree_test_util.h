@@ -8,6 +8,7 @@
 
 #include "base/rng.h"
 #include "kdtree/kdtree.h"
+#include "kdtree/synthetic.h"
 #include "kdtree/traverse.h"
 #include "scene/buffers.h"
 
@@ -24,25 +25,6 @@ inline Vec3 RandomDirection(Rng& rng) {
     float l = LengthSquared(d);
     if (l > 1e-4f && l <= 1) return d / sqrtf(l);
   }
-}
-
-inline void AddTriangle(Triangles* t, Vec3 a, Vec3 b, Vec3 c) {
-  Vec3 n = Cross(b - a, c - a);
-  n = LengthSquared(n) > 0 ? Normalize(n) : Vec3(0, 0, 1);
-  t->push_back(a, b, c, n, n, n, 0);
-}
-
-// A grid of quads (two triangles each) spanning origin + [0,1]^2 along edges u and v.
-inline void AddGrid(Triangles* t, Vec3 origin, Vec3 u, Vec3 v, int nu, int nv) {
-  for (int j = 0; j < nv; ++j)
-    for (int i = 0; i < nu; ++i) {
-      Vec3 p00 = origin + u * (float(i) / nu) + v * (float(j) / nv);
-      Vec3 p10 = origin + u * (float(i + 1) / nu) + v * (float(j) / nv);
-      Vec3 p01 = origin + u * (float(i) / nu) + v * (float(j + 1) / nv);
-      Vec3 p11 = origin + u * (float(i + 1) / nu) + v * (float(j + 1) / nv);
-      AddTriangle(t, p00, p10, p11);
-      AddTriangle(t, p00, p11, p01);
-    }
 }
 
 struct ValidationResult {

@@ -12,7 +12,6 @@
 namespace sheer {
 namespace {
 
-using test::AddTriangle;
 using test::TestMesh;
 
 // A cone-shaped fan: apex at the origin, rim on the unit circle at z = 0.1.
