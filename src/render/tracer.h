@@ -19,6 +19,7 @@ struct TracerSettings {
   int trace_depth = 4;                           // levels of secondary rays below the camera rays
   float exposure = 1.0f;                         // linear scale before the sRGB clamp
   uint32_t tile_pixels = 1u << 17;               // pixels traced together (bounds the queues' memory)
+  uint32_t max_tile_rays = 1u << 23;             // a tile that would hold more is traced in halves
   float min_path_weight = 1e-3f;                 // secondary rays carrying less are not spawned
   Vec3 sky_zenith = Vec3(0.02f, 0.03f, 0.08f);   // background radiance straight up
   Vec3 sky_horizon = Vec3(0.10f, 0.12f, 0.18f);  // background radiance at the horizon and below
@@ -30,6 +31,7 @@ struct TracerTimings {
   double shade_ms = 0;            // lights, shadow rays, ambient, background
   double resolve_ms = 0;          // sum of the levels per pixel, exposure, copy out
   uint64_t rays = 0;              // camera and secondary rays traced
+  uint32_t tiles = 0;             // tiles traced (more than width x height / tile_pixels: ray budget)
   uint32_t nonfinite_pixels = 0;  // pixels whose radiance was NaN or infinite (set to 0)
 };
 
@@ -74,7 +76,9 @@ class Tracer {
   TracerTimings timings;
 
  private:
-  void TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+  // False, with nothing written, where the tile's rays would pass settings.max_tile_rays (a tile
+  // of one pixel always finishes: the weight cutoff bounds its rays).
+  bool TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
                  const Camera& camera, const TracerSettings& settings, uint32_t first_pixel, uint32_t pixel_count);
   // The tree's leaf triangles in leaf order, gathered into leaf_tris_.
   GatheredLeafTriangles GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris);

@@ -329,7 +329,7 @@ void Tracer<B>::Grow(size_t rays) {
 }
 
 template <class B>
-void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
                           const Camera& camera, const TracerSettings& settings, uint32_t first_pixel,
                           uint32_t pixel_count) {
   using Clock = std::chrono::steady_clock;
@@ -359,6 +359,7 @@ void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
                   Data(spawn_flags_));
     uint32_t spawned = CompactIndices<B>(Data(spawn_flags_), candidates, Data(spawn_offsets_), Data(spawn_index_));
     if (spawned == 0) break;
+    if (uint64_t(end) + spawned > settings.max_tile_rays && pixel_count > 1) return false;
     Grow(size_t(end) + spawned);
     WriteSpawns<B>(scene, tris, begin, end, spawned, Data(spawn_index_), Data(origin_), Data(direction_), Data(weight_),
                    Data(pixel_), Data(hit_));
@@ -389,6 +390,8 @@ void Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   timings.trace_ms += ms(t0, t1);
   timings.shade_ms += ms(t1, t2);
   timings.resolve_ms += ms(t2, t3);
+  timings.tiles++;
+  return true;
 }
 
 template <class B>
@@ -401,8 +404,15 @@ void Tracer<B>::Render(const KdTreeView& tree, const TriangleView& tris, const C
   auto t0 = std::chrono::steady_clock::now();
   GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
   timings.trace_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  for (uint32_t first = 0; first < pixels; first += tile)
-    TraceTile(tree, tris, leaf_tris, camera, settings, first, std::min(tile, pixels - first));
+  // Tiles in pixel order; one over its ray budget is traced again in halves (the image does not
+  // depend on the tile size)
+  for (uint32_t first = 0; first < pixels;) {
+    uint32_t count = std::min(tile, pixels - first);
+    if (TraceTile(tree, tris, leaf_tris, camera, settings, first, count))
+      first += count;
+    else
+      tile = std::max(1u, count / 2);
+  }
 
   // Exposure, then out to the host image (the PNG writer applies the sRGB clamp)
   t0 = std::chrono::steady_clock::now();
