@@ -2,6 +2,7 @@
 
 #include <sys/wait.h>
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -30,6 +31,16 @@ std::string TempDir() {
 std::string WriteFile(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
   return path;
+}
+
+std::string GarbageBytes(int bytes) {
+  std::string garbage;
+  uint32_t x = 12345;
+  for (int i = 0; i < bytes; ++i) {
+    x = x * 1664525u + 1013904223u;
+    garbage += char(x >> 24);
+  }
+  return garbage;
 }
 
 std::string SheerBinary() { return SHEER_BINARY; }

@@ -13,6 +13,8 @@ std::string ModelPath(const std::string& relative);
 std::string TempDir();
 // Writes text to a file, returning its path.
 std::string WriteFile(const std::string& path, const std::string& text);
+// `bytes` pseudo-random bytes (a fixed linear congruential sequence): binary garbage for loaders.
+std::string GarbageBytes(int bytes);
 
 struct CommandResult {
   int exit_code = -1;

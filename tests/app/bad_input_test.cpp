@@ -197,13 +197,7 @@ TEST(CmdBadInput, SceneThatIsAFolderOrOfUnknownType) {
 TEST(CmdBadInput, EmptyObj) { ExpectOneLineError(RenderObj("empty.obj", ""), "empty.obj: no triangles"); }
 
 TEST(CmdBadInput, BinaryGarbageObj) {
-  std::string garbage;
-  uint32_t x = 12345;
-  for (int i = 0; i < 65536; ++i) {
-    x = x * 1664525u + 1013904223u;
-    garbage += char(x >> 24);
-  }
-  ExpectOneLineError(RenderObj("garbage.obj", garbage), "garbage.obj:");
+  ExpectOneLineError(RenderObj("garbage.obj", test::GarbageBytes(65536)), "garbage.obj:");
 }
 
 TEST(CmdBadInput, TruncatedObj) {

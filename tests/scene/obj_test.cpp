@@ -318,13 +318,7 @@ TEST(ObjErrors, EmptyFileHasNoTriangles) {
 }
 
 TEST(ObjErrors, BinaryGarbage) {
-  std::string garbage;
-  uint32_t x = 12345;
-  for (int i = 0; i < 4096; ++i) {
-    x = x * 1664525u + 1013904223u;
-    garbage += char(x >> 24);
-  }
-  EXPECT_TRUE(Contains(ObjError("garbage.obj", garbage), "garbage.obj:"));
+  EXPECT_TRUE(Contains(ObjError("garbage.obj", test::GarbageBytes(4096)), "garbage.obj:"));
   EXPECT_TRUE(Contains(ObjError("nul.obj", std::string(kSquare) + std::string("f 1 2 3\0\n", 9)),
                        "nul.obj:5: binary data (byte 0x00)"));
   std::string png = "\x89PNG\r\n\x1a\n";
