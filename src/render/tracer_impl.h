@@ -359,7 +359,10 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
                   Data(spawn_flags_));
     uint32_t spawned = CompactIndices<B>(Data(spawn_flags_), candidates, Data(spawn_offsets_), Data(spawn_index_));
     if (spawned == 0) break;
-    if (uint64_t(end) + spawned > settings.max_tile_rays && pixel_count > 1) return false;
+    if (uint64_t(end) + spawned > settings.max_tile_rays && pixel_count > 1) {
+      timings.trace_ms += ms(t0, Clock::now());  // the halves trace it again; this time was spent too
+      return false;
+    }
     Grow(size_t(end) + spawned);
     WriteSpawns<B>(scene, tris, begin, end, spawned, Data(spawn_index_), Data(origin_), Data(direction_), Data(weight_),
                    Data(pixel_), Data(hit_));
