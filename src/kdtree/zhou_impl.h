@@ -122,6 +122,9 @@ struct BinCountsPlus {
   }
 };
 
+// Relative slack of the small stage's lower bounds of the SAH cost (well above float rounding).
+constexpr float kBoundSlack = 1e-5f;
+
 // References are counted against the planes in chunks of this many per node, each chunk's counts
 // summed per node by a segmented reduction.
 constexpr uint32_t kBinChunk = 256;
@@ -156,6 +159,18 @@ SHEER_CPU_GPU inline int CountBelow(const float* v, int n, float x, bool or_equa
       k = mid + 1;
     else
       n = mid;
+  }
+  return k;
+}
+
+// The first of the sorted values v[k..end) above x (or at least x), by bisection.
+SHEER_CPU_GPU inline int FirstAbove(const float* v, int k, int end, float x, bool or_equal) {
+  while (k < end) {
+    int mid = (k + end) >> 1;
+    if (v[mid] > x || (or_equal && v[mid] == x))
+      end = mid;
+    else
+      k = mid + 1;
   }
   return k;
 }
@@ -704,17 +719,25 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
     // or, where the pool was full, clips them again.
     constexpr uint32_t kBoxesInPlace = 0xffffffffu, kBoxesReclip = 0xfffffffeu;
     constexpr uint32_t kPoolSize = 2 * kLargeNodeSize;
+    // range: per axis, the candidates strictly inside the cell, [range[a][0], range[a][1])
     struct Item {
       uint64_t set, clipped;
       Aabb cell;
       uint32_t depth, parent, boxes;
+      uint8_t range[3][2];
     };
     Item stack[kMaxTreeDepth + 4];
     Aabb exact[kLargeNodeSize], exact_above[kLargeNodeSize], pool[kPoolSize];
     uint32_t pool_top = 0;
     ClippedPlanes planes;
     int sp = 0;
-    stack[sp++] = {all, 0, sr_cell[r], sr_depth[r], kNoParent, kBoxesInPlace};
+    stack[sp] = {all, 0, sr_cell[r], sr_depth[r], kNoParent, kBoxesInPlace, {}};
+    for (int axis = 0; axis < 3; ++axis) {
+      const float* pos = cand_pos + axis * kAxisCandidates;
+      stack[sp].range[axis][0] = uint8_t(FirstAbove(pos, 0, cand_count[axis], stack[sp].cell.lo[axis], false));
+      stack[sp].range[axis][1] = uint8_t(FirstAbove(pos, 0, cand_count[axis], stack[sp].cell.hi[axis], true));
+    }
+    ++sp;
     uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
     while (sp > 0) {
       Item it = stack[--sp];
@@ -748,10 +771,14 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       if (count > 0 && area > 0 && it.depth < uint32_t(kMaxTreeDepth)) {
         Vec3 ext = it.cell.Extent();
         float inv_area = 1.0f / area;
+        // Lower bounds of the cost, a little low so rounding never skips a plane that would win
+        float bound_scale = kIntersectCost * inv_area * (1 - kBoundSlack);
         for (int axis = 0; axis < 3; ++axis) {
           int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
           float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
           float lo = it.cell.lo[axis], hi = it.cell.hi[axis];
+          // Every triangle is on one side at least, and each side's area is at least 2 face
+          if (kTraversalCost + float(count) * 2 * face * bound_scale >= best) continue;
           planes.Gather(exact, it.clipped, axis);
           auto score = [&](float s, int nb, int na) {
             float area_below = 2 * (face + perimeter * (s - lo));
@@ -765,26 +792,17 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               best_above = na;
             }
           };
-          // The first plane above the cell's lower face, by bisection
-          const float* pos = cand_pos + axis * kAxisCandidates;
-          int k0 = 0, k1 = cand_count[axis];
-          while (k0 < k1) {
-            int mid = (k0 + k1) >> 1;
-            if (pos[mid] > lo)
-              k1 = mid;
-            else
-              k0 = mid + 1;
-          }
-          for (int k = k0; k < cand_count[axis]; ++k) {
+          for (int k = it.range[axis][0]; k < it.range[axis][1]; ++k) {
             int c = axis * kAxisCandidates + k;
-            float s = cand_pos[c];
-            if (!(s < hi)) break;
             if (!(cand_owner[c] & plain)) continue;
+            float s = cand_pos[c];
             int nb = Popcount(cand_below[c] & plain), na = Popcount(cand_above[c] & plain);
             if (planes.n > 0) {
               nb += planes.Below(s);
               na += planes.Above(s);
             }
+            // Further planes have no fewer triangles below and no less area below
+            if (kTraversalCost + float(nb) * 2 * (face + perimeter * (s - lo)) * bound_scale >= best) break;
             score(s, nb, na);
           }
           for (int q = 0; q < 2 * planes.n; ++q) {
@@ -842,8 +860,16 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           pool[pool_top++] = straddle & (uint64_t(1) << j) ? exact_above[j] : exact[j];
         }
       pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
-      stack[sp++] = {set_above, clipped_above, cell_above, it.depth + 1, me, above_boxes};
-      stack[sp++] = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace};
+      Item& above = stack[sp++];
+      above = {set_above, clipped_above, cell_above, it.depth + 1, me, above_boxes, {}};
+      Item& below = stack[sp++];
+      below = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace, {}};
+      for (int a = 0; a < 3; ++a)
+        for (int e = 0; e < 2; ++e) above.range[a][e] = below.range[a][e] = it.range[a][e];
+      const float* pos = cand_pos + axis * kAxisCandidates;
+      int below_end = FirstAbove(pos, it.range[axis][0], it.range[axis][1], s, true);
+      below.range[axis][1] = uint8_t(below_end);
+      above.range[axis][0] = uint8_t(FirstAbove(pos, below_end, it.range[axis][1], s, false));
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;
