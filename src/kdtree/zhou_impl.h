@@ -175,6 +175,15 @@ SHEER_CPU_GPU inline int FirstAbove(const float* v, int k, int end, float x, boo
   return k;
 }
 
+// Number of the large-stage planes below x (or at most x): x's bin, corrected against the planes.
+SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float lo, float bin_scale, float x, bool or_equal) {
+  float f = (x - lo) * bin_scale;
+  int k = !(f > 0) ? 0 : f >= float(kLargePlanes) ? kLargePlanes : int(f);
+  while (k > 0 && !(planes[k - 1] < x || (or_equal && planes[k - 1] == x))) --k;
+  while (k < kLargePlanes && (planes[k] < x || (or_equal && planes[k] == x))) ++k;
+  return k;
+}
+
 SHEER_CPU_GPU inline void InsertSorted(float* v, int n, float x) {
   int k = n;
   for (; k > 0 && v[k - 1] > x; --k) v[k] = v[k - 1];
@@ -217,11 +226,11 @@ struct ZhouBuffers {
   // Active large nodes of the level
   Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
   Vector<Aabb> act_cell[2];
-  Vector<uint32_t> act_keys;
   Vector<Aabb> act_tight;
   Vector<uint32_t> act_axis, act_cut;
   Vector<float> act_split;
-  Vector<zhou::BinCounts> act_bins, chunk_bins;
+  Vector<zhou::BinCounts> chunk_bins;
+  Vector<Aabb> chunk_box;
   Vector<uint32_t> act_chunk_first, chunk_node;
   Vector<zhou::ChildCounts> child_counts, child_scan;
   Vector<Aabb> child_cell;
@@ -281,11 +290,41 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   const uint32_t* act_bad = Data(z.act_bad[cur]);
   const Aabb* act_cell = Data(z.act_cell[cur]);
 
-  // Tight node boxes: segmented reduction of the references' boxes over node ids
-  z.act_keys.resize(nodes);
+  // Each node's references in chunks of kBinChunk (a large node has more than T, so at least one
+  // chunk each): per chunk the union of its boxes and, once the split axis is known, its counts
+  // at the SAH planes; a node sums its chunks
+  z.act_chunk_first.resize(nodes + 1);
+  uint32_t* chunk_first = Data(z.act_chunk_first);
+  ParallelFor<B>("kdtree.large.chunks", nodes + 1, [=] SHEER_CPU_GPU(int64_t i) {
+    chunk_first[i] = i < nodes ? (act_first[i + 1] - act_first[i] + kBinChunk - 1) / kBinChunk : 0;
+  });
+  thrust::exclusive_scan(B::Policy(), chunk_first, chunk_first + nodes + 1, chunk_first);
+  uint32_t chunks = B::Read(chunk_first + nodes);
+  z.chunk_node.resize(chunks);
+  z.chunk_box.resize(chunks);
+  z.chunk_bins.resize(chunks);
+  uint32_t* chunk_node = Data(z.chunk_node);
+  Aabb* chunk_box = Data(z.chunk_box);
+  BinCounts* chunk_bins = Data(z.chunk_bins);
+  ParallelFor<B>("kdtree.large.chunk_boxes", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+    // The chunk's node, by bisection over the chunk offsets
+    uint32_t i = 0, i_end = nodes;
+    while (i_end - i > 1) {
+      uint32_t mid = (i + i_end) >> 1;
+      if (chunk_first[mid] <= uint32_t(c))
+        i = mid;
+      else
+        i_end = mid;
+    }
+    uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
+    uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+    Aabb box;
+    for (uint32_t k = begin; k < end; ++k) box = AabbUnion()(box, ref_box[k]);
+    chunk_node[c] = i;
+    chunk_box[c] = box;
+  });
   z.act_tight.resize(nodes);
-  thrust::reduce_by_key(B::Policy(), ref_node, ref_node + refs, ref_box, Data(z.act_keys), Data(z.act_tight),
-                        thrust::equal_to<uint32_t>(), AabbUnion());
+  Aabb* act_tight_out = Data(z.act_tight);
 
   // Split each node: empty-space cut where one side is more than Ce empty, else the longest axis
   z.act_axis.resize(nodes);
@@ -299,8 +338,12 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   uint32_t* bn_child = Data(z.bn_child);
   float* bn_split = Data(z.bn_split);
   ParallelFor<B>("kdtree.large.split", nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    // Tight node box: the union of its chunks' boxes
+    Aabb tight_all;
+    for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) tight_all = AabbUnion()(tight_all, chunk_box[c]);
+    act_tight_out[i] = tight_all;
     Aabb cell = act_cell[i];
-    Aabb tight = Intersection(act_tight[i], cell);
+    Aabb tight = Intersection(tight_all, cell);
     Vec3 extent = cell.Extent();
     int axis = 0;
     float split = 0, best_gap = kEmptySpaceRatio;
@@ -331,30 +374,9 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     bn_child[id] = child_base + 2 * uint32_t(i);
   });
 
-  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median).
-  // Each node's references are counted in chunks (a large node has more than T, so at least one
-  // chunk each), and the chunks' counts summed per node
-  z.act_chunk_first.resize(nodes + 1);
-  uint32_t* chunk_first = Data(z.act_chunk_first);
-  ParallelFor<B>("kdtree.large.chunks", nodes + 1, [=] SHEER_CPU_GPU(int64_t i) {
-    chunk_first[i] = i < nodes ? (act_first[i + 1] - act_first[i] + kBinChunk - 1) / kBinChunk : 0;
-  });
-  thrust::exclusive_scan(B::Policy(), chunk_first, chunk_first + nodes + 1, chunk_first);
-  uint32_t chunks = B::Read(chunk_first + nodes);
-  z.chunk_node.resize(chunks);
-  z.chunk_bins.resize(chunks);
-  uint32_t* chunk_node = Data(z.chunk_node);
-  BinCounts* chunk_bins = Data(z.chunk_bins);
+  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median)
   ParallelFor<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
-    // The chunk's node, by bisection over the chunk offsets
-    uint32_t i = 0, i_end = nodes;
-    while (i_end - i > 1) {
-      uint32_t mid = (i + i_end) >> 1;
-      if (chunk_first[mid] <= uint32_t(c))
-        i = mid;
-      else
-        i_end = mid;
-    }
+    uint32_t i = chunk_node[c];
     BinCounts counts;
     for (int q = 0; q < kLargePlanes; ++q) counts.below[q] = counts.above[q] = 0;
     if (act_cut[i] == 0) {
@@ -362,15 +384,16 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       Aabb tight = Intersection(act_tight[i], act_cell[i]);
       float planes[kLargePlanes];
       for (int q = 0; q < kLargePlanes; ++q) planes[q] = BinPlane(tight, axis, q);
-      // Per reference, the first plane it is below of and the first it is not above of (by
-      // bisection over the sorted planes), then prefix sums over those counts
+      // Per reference, the first plane it is below of and the first it is not above of (from its
+      // bin, corrected against the planes), then prefix sums over those counts
       uint32_t first_below[kLargeBins] = {}, first_not_above[kLargeBins] = {};
+      float bin_scale = float(kLargeBins) / (tight.hi[axis] - tight.lo[axis]);
       uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
       uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
       for (uint32_t k = begin; k < end; ++k) {
         float lo = ref_box[k].lo[axis], hi = ref_box[k].hi[axis];
-        ++first_below[CountBelow(planes, kLargePlanes, lo, lo != hi)];
-        ++first_not_above[CountBelow(planes, kLargePlanes, hi, false)];
+        ++first_below[PlanesBelow(planes, tight.lo[axis], bin_scale, lo, lo != hi)];
+        ++first_not_above[PlanesBelow(planes, tight.lo[axis], bin_scale, hi, false)];
       }
       uint32_t below = 0, above = end - begin;
       for (int q = 0; q < kLargePlanes; ++q) {
@@ -380,13 +403,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
         counts.above[q] = above;
       }
     }
-    chunk_node[c] = i;
     chunk_bins[c] = counts;
   });
-  z.act_bins.resize(nodes);
-  thrust::reduce_by_key(B::Policy(), chunk_node, chunk_node + chunks, chunk_bins, Data(z.act_keys), Data(z.act_bins),
-                        thrust::equal_to<uint32_t>(), BinCountsPlus());
-  const BinCounts* act_bins = Data(z.act_bins);
   ParallelFor<B>("kdtree.large.sah", nodes, [=] SHEER_CPU_GPU(int64_t i) {
     float split = act_split[i];
     if (act_cut[i] == 0) {
@@ -396,7 +414,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       Vec3 ext = cell.Extent();
       int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
       float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
-      BinCounts c = act_bins[i];
+      BinCounts c = chunk_bins[chunk_first[i]];
+      for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c = BinCountsPlus()(c, chunk_bins[k]);
       float best = 0;
       for (int k = 0; k < kLargePlanes; ++k) {
         int q = (kMedianPlane + k) % kLargePlanes;
