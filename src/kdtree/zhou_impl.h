@@ -128,6 +128,7 @@ constexpr float kBoundSlack = 1e-5f;
 // References are counted against the planes in chunks of this many per node, each chunk's counts
 // summed per node by a segmented reduction.
 constexpr uint32_t kBinChunk = 256;
+constexpr uint32_t kNoPlace = 0xffffffffu;
 
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
 // its sorted candidates: at a candidate its own masks; between two, the lower one's started and
@@ -222,7 +223,7 @@ struct ZhouBuffers {
   Vector<uint32_t> ref_tri[2], ref_node[2];
   Vector<Aabb> ref_box[2];
   Vector<Aabb> box_below, box_above;
-  Vector<uint32_t> flag_below, flag_above, scan_below, scan_above;
+  Vector<uint32_t> place_below, place_above, chunk_below, chunk_above;
   // Active large nodes of the level
   Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
   Vector<Aabb> act_cell[2];
@@ -432,45 +433,54 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     bn_split[act_id[i]] = split;
   });
 
-  // Classify references; straddling triangles are clipped to each child cell
-  z.flag_below.resize(refs + 1);
-  z.flag_above.resize(refs + 1);
-  z.scan_below.resize(refs + 1);
-  z.scan_above.resize(refs + 1);
+  // Classify references, a chunk at a time in order: each reference's place among its chunk's
+  // references on each side (kNoPlace: not on that side); straddling triangles are clipped to each
+  // child cell. A scan of the chunks' counts places the chunks within their nodes' children
+  z.place_below.resize(refs);
+  z.place_above.resize(refs);
   z.box_below.resize(refs);
   z.box_above.resize(refs);
-  uint32_t* flag_below = Data(z.flag_below);
-  uint32_t* flag_above = Data(z.flag_above);
+  z.chunk_below.resize(chunks + 1);
+  z.chunk_above.resize(chunks + 1);
+  uint32_t* place_below = Data(z.place_below);
+  uint32_t* place_above = Data(z.place_above);
   Aabb* box_below = Data(z.box_below);
   Aabb* box_above = Data(z.box_above);
-  ParallelFor<B>("kdtree.large.classify", refs + 1, [=] SHEER_CPU_GPU(int64_t k) {
-    if (k == refs) {
-      flag_below[k] = flag_above[k] = 0;
+  uint32_t* chunk_below = Data(z.chunk_below);
+  uint32_t* chunk_above = Data(z.chunk_above);
+  ParallelFor<B>("kdtree.large.classify", chunks + 1, [=] SHEER_CPU_GPU(int64_t c) {
+    if (c == chunks) {
+      chunk_below[c] = chunk_above[c] = 0;
       return;
     }
-    uint32_t i = ref_node[k];
+    uint32_t i = chunk_node[c];
     int axis = int(act_axis[i]);
     float split = act_split[i];
     uint32_t cut = act_cut[i];
-    Aabb b = ref_box[k];
-    bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
-    bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
-    Aabb bb = b, ba = b;
-    if (below && above) {
-      uint32_t t = ref_tri[k];
-      SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, &bb, &ba);
-      below = !bb.Empty();
-      above = !ba.Empty();
+    uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
+    uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+    uint32_t n_below = 0, n_above = 0;
+    for (uint32_t k = begin; k < end; ++k) {
+      Aabb b = ref_box[k];
+      bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
+      bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
+      Aabb bb = b, ba = b;
+      if (below && above) {
+        uint32_t t = ref_tri[k];
+        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, &bb, &ba);
+        below = !bb.Empty();
+        above = !ba.Empty();
+      }
+      place_below[k] = below ? n_below++ : kNoPlace;
+      place_above[k] = above ? n_above++ : kNoPlace;
+      box_below[k] = bb;
+      box_above[k] = ba;
     }
-    flag_below[k] = below;
-    flag_above[k] = above;
-    box_below[k] = bb;
-    box_above[k] = ba;
+    chunk_below[c] = n_below;
+    chunk_above[c] = n_above;
   });
-  thrust::exclusive_scan(B::Policy(), flag_below, flag_below + refs + 1, Data(z.scan_below));
-  thrust::exclusive_scan(B::Policy(), flag_above, flag_above + refs + 1, Data(z.scan_above));
-  const uint32_t* scan_below = Data(z.scan_below);
-  const uint32_t* scan_above = Data(z.scan_above);
+  thrust::exclusive_scan(B::Policy(), chunk_below, chunk_below + chunks + 1, chunk_below);
+  thrust::exclusive_scan(B::Policy(), chunk_above, chunk_above + chunks + 1, chunk_above);
 
   // Children: large ones stay in the stage, the rest become small roots
   uint32_t children = 2 * nodes;
@@ -487,8 +497,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     uint32_t i = uint32_t(c) >> 1;
     int side = int(c & 1);
     uint32_t first = act_first[i], end = act_first[i + 1];
-    uint32_t below = scan_below[end] - scan_below[first];
-    uint32_t above = scan_above[end] - scan_above[first];
+    uint32_t below = chunk_below[chunk_first[i + 1]] - chunk_below[chunk_first[i]];
+    uint32_t above = chunk_above[chunk_first[i + 1]] - chunk_above[chunk_first[i]];
     uint32_t count = side == 0 ? below : above;
     uint32_t parent = end - first;
     uint32_t larger = below > above ? below : above;
@@ -545,8 +555,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     uint32_t id = child_base + uint32_t(c);
     ChildCounts cc = child_counts[c], at = child_scan[c];
     uint32_t first = act_first[i], end = act_first[i + 1];
-    uint32_t below = scan_below[end] - scan_below[first];
-    uint32_t above = scan_above[end] - scan_above[first];
+    uint32_t below = chunk_below[chunk_first[i + 1]] - chunk_below[chunk_first[i]];
+    uint32_t above = chunk_above[chunk_first[i + 1]] - chunk_above[chunk_first[i]];
     uint32_t larger = below > above ? below : above;
     uint32_t bad = act_bad[i] + (act_cut[i] == 0 && larger >= end - first ? 1u : 0u);
     if (cc.large) {
@@ -576,10 +586,12 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   Aabb* sref_box = Data(z.sref_box);
   ParallelFor<B>("kdtree.large.scatter", refs, [=] SHEER_CPU_GPU(int64_t k) {
     uint32_t i = ref_node[k];
-    uint32_t first = act_first[i];
+    uint32_t chunk = chunk_first[i] + (uint32_t(k) - act_first[i]) / kBinChunk;
     for (int side = 0; side < 2; ++side) {
-      if (!(side == 0 ? flag_below[k] : flag_above[k])) continue;
-      uint32_t pos = side == 0 ? scan_below[k] - scan_below[first] : scan_above[k] - scan_above[first];
+      uint32_t place = side == 0 ? place_below[k] : place_above[k];
+      if (place == kNoPlace) continue;
+      const uint32_t* chunk_at = side == 0 ? chunk_below : chunk_above;
+      uint32_t pos = chunk_at[chunk] - chunk_at[chunk_first[i]] + place;
       uint32_t c = 2 * i + uint32_t(side);
       Aabb box = side == 0 ? box_below[k] : box_above[k];
       if (child_counts[c].large) {
