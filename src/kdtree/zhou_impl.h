@@ -811,8 +811,8 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           // Every triangle is on one side at least, and each side's area is at least 2 face
           if (kTraversalCost + float(count) * 2 * face * bound_scale >= best) continue;
           planes.Gather(exact, it.clipped, axis);
-          auto score = [&](float s, int nb, int na) {
-            float area_below = 2 * (face + perimeter * (s - lo));
+          auto area_below_of = [&](float s) { return 2 * (face + perimeter * (s - lo)); };
+          auto score = [&](float s, int nb, int na, float area_below) {
             float area_above = 2 * (face + perimeter * (hi - s));
             float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
             if (cost < best) {
@@ -833,8 +833,9 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               na += planes.Above(s);
             }
             // Further planes have no fewer triangles below and no less area below
-            if (kTraversalCost + float(nb) * 2 * (face + perimeter * (s - lo)) * bound_scale >= best) break;
-            score(s, nb, na);
+            float area_below = area_below_of(s);
+            if (kTraversalCost + float(nb) * area_below * bound_scale >= best) break;
+            score(s, nb, na, area_below);
           }
           for (int q = 0; q < 2 * planes.n; ++q) {
             const float* plane = q < planes.n ? planes.lo + q : planes.hi + (q - planes.n);
@@ -843,7 +844,8 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             PlaneMasks pm = MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
                                     cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates,
                                     cand_count[axis], all, s);
-            score(s, Popcount(pm.below & plain) + planes.Below(s), Popcount(pm.above & plain) + planes.Above(s));
+            score(s, Popcount(pm.below & plain) + planes.Below(s), Popcount(pm.above & plain) + planes.Above(s),
+                  area_below_of(s));
           }
         }
       }
