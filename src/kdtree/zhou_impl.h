@@ -136,6 +136,13 @@ constexpr uint32_t kNoPlace = 0xffffffffu;
 struct PlaneMasks {
   uint64_t below, above;
 };
+// k: the first candidate at or above s.
+SHEER_CPU_GPU inline PlaneMasks MasksAtIndex(const float* pos, const uint64_t* below, const uint64_t* above,
+                                             const uint64_t* started, int m, uint64_t all, float s, int k) {
+  if (k < m && pos[k] == s) return {below[k], above[k]};
+  if (k == 0) return {0, all};
+  return {started[k - 1], above[k - 1]};
+}
 SHEER_CPU_GPU inline PlaneMasks MasksAt(const float* pos, const uint64_t* below, const uint64_t* above,
                                         const uint64_t* started, int m, uint64_t all, float s) {
   int k = 0, k_end = m;
@@ -146,22 +153,7 @@ SHEER_CPU_GPU inline PlaneMasks MasksAt(const float* pos, const uint64_t* below,
     else
       k_end = mid;
   }
-  if (k < m && pos[k] == s) return {below[k], above[k]};
-  if (k == 0) return {0, all};
-  return {started[k - 1], above[k - 1]};
-}
-
-// Number of the sorted values v[0..n) below x, or at most x.
-SHEER_CPU_GPU inline int CountBelow(const float* v, int n, float x, bool or_equal) {
-  int k = 0;
-  while (k < n) {
-    int mid = (k + n) >> 1;
-    if (v[mid] < x || (or_equal && v[mid] == x))
-      k = mid + 1;
-    else
-      n = mid;
-  }
-  return k;
+  return MasksAtIndex(pos, below, above, started, m, all, s, k);
 }
 
 // The first of the sorted values v[k..end) above x (or at least x), by bisection.
@@ -192,7 +184,7 @@ SHEER_CPU_GPU inline void InsertSorted(float* v, int n, float x) {
 }
 
 // The boxes of a small node's clipped triangles along one axis, sorted, to count them on either
-// side of any plane by the classification rule (below: lo < s or flat at s; above: hi > s).
+// side of a plane by the classification rule (below: lo < s or flat at s; above: hi > s).
 struct ClippedPlanes {
   float lo[kLargeNodeSize], hi[kLargeNodeSize], flat[kLargeNodeSize];
   int n = 0, flat_n = 0;
@@ -207,10 +199,21 @@ struct ClippedPlanes {
       if (b.lo[axis] == b.hi[axis]) InsertSorted(flat, flat_n++, b.lo[axis]);
     }
   }
-  SHEER_CPU_GPU int Below(float s) const {
-    return CountBelow(lo, n, s, false) + CountBelow(flat, flat_n, s, true) - CountBelow(flat, flat_n, s, false);
+};
+
+// ClippedPlanes' counts below and above planes visited in increasing order, by cursors that only
+// move forward.
+struct ClippedCursor {
+  int lo_below = 0, flat_below = 0, flat_at_most = 0, hi_at_most = 0;
+
+  SHEER_CPU_GPU void Advance(const ClippedPlanes& p, float s) {
+    while (lo_below < p.n && p.lo[lo_below] < s) ++lo_below;
+    while (flat_below < p.flat_n && p.flat[flat_below] < s) ++flat_below;
+    while (flat_at_most < p.flat_n && p.flat[flat_at_most] <= s) ++flat_at_most;
+    while (hi_at_most < p.n && p.hi[hi_at_most] <= s) ++hi_at_most;
   }
-  SHEER_CPU_GPU int Above(float s) const { return n - CountBelow(hi, n, s, true); }
+  SHEER_CPU_GPU int Below() const { return lo_below + flat_at_most - flat_below; }
+  SHEER_CPU_GPU int Above(const ClippedPlanes& p) const { return p.n - hi_at_most; }
 };
 
 }  // namespace zhou
@@ -823,28 +826,39 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               best_above = na;
             }
           };
+          // The clipped triangles counted with cursors: both loops visit planes in increasing order
+          ClippedCursor at;
           for (int k = it.range[axis][0]; k < it.range[axis][1]; ++k) {
             int c = axis * kAxisCandidates + k;
             if (!(cand_owner[c] & plain)) continue;
             float s = cand_pos[c];
             int nb = Popcount(cand_below[c] & plain), na = Popcount(cand_above[c] & plain);
             if (planes.n > 0) {
-              nb += planes.Below(s);
-              na += planes.Above(s);
+              at.Advance(planes, s);
+              nb += at.Below();
+              na += at.Above(planes);
             }
             // Further planes have no fewer triangles below and no less area below
             float area_below = area_below_of(s);
             if (kTraversalCost + float(nb) * area_below * bound_scale >= best) break;
             score(s, nb, na, area_below);
           }
+          // The planes of the clipped boxes: their lower faces, then their upper faces
+          const float* pos = cand_pos + axis * kAxisCandidates;
+          int m = cand_count[axis], k = 0;
           for (int q = 0; q < 2 * planes.n; ++q) {
+            if (q == 0 || q == planes.n) {
+              at = ClippedCursor();
+              k = 0;
+            }
             const float* plane = q < planes.n ? planes.lo + q : planes.hi + (q - planes.n);
             float s = *plane;
             if (!(s > lo && s < hi) || (q != 0 && q != planes.n && s == plane[-1])) continue;
-            PlaneMasks pm = MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
-                                    cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates,
-                                    cand_count[axis], all, s);
-            score(s, Popcount(pm.below & plain) + planes.Below(s), Popcount(pm.above & plain) + planes.Above(s),
+            while (k < m && pos[k] < s) ++k;
+            PlaneMasks pm = MasksAtIndex(pos, cand_below + axis * kAxisCandidates, cand_above + axis * kAxisCandidates,
+                                         cand_started + axis * kAxisCandidates, m, all, s, k);
+            at.Advance(planes, s);
+            score(s, Popcount(pm.below & plain) + at.Below(), Popcount(pm.above & plain) + at.Above(planes),
                   area_below_of(s));
           }
         }
