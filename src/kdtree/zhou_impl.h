@@ -900,15 +900,14 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       // The right child's boxes onto the pool, the left child's stay in place
       uint64_t clipped_above = clipped & set_above;
       bool to_pool = pool_top + uint32_t(Popcount(clipped_above)) <= kPoolSize;
-      uint32_t above_boxes = to_pool ? pool_top : kBoxesReclip;
+      Item& above = stack[sp++];
+      above = {set_above, clipped_above, cell_above, it.depth + 1, me, to_pool ? pool_top : kBoxesReclip, {}};
       if (to_pool)
         for (uint64_t bits = clipped_above; bits; bits &= bits - 1) {
           int j = LowestBit(bits);
           pool[pool_top++] = straddle & (uint64_t(1) << j) ? exact_above[j] : exact[j];
         }
       pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
-      Item& above = stack[sp++];
-      above = {set_above, clipped_above, cell_above, it.depth + 1, me, above_boxes, {}};
       Item& below = stack[sp++];
       below = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace, {}};
       for (int a = 0; a < 3; ++a)
