@@ -706,20 +706,15 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       float* pos = cand_pos + axis * kAxisCandidates;
       uint64_t* starts = cand_below + axis * kAxisCandidates;
       uint64_t* ends = cand_above + axis * kAxisCandidates;
-      int m = 0;
+      int m = 0, near[2] = {0, 0};
       for (uint32_t j = 0; j < n; ++j)
         for (int e = 0; e < 2; ++e) {
           float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
           uint64_t bit = uint64_t(1) << j;
-          // The first plane above x, by bisection
-          int k = 0, k_end = m;
-          while (k < k_end) {
-            int mid = (k + k_end) >> 1;
-            if (pos[mid] > x)
-              k_end = mid;
-            else
-              k = mid + 1;
-          }
+          // The first plane above x, walking from the previous triangle's (neighbours share planes)
+          int k = near[e] < m ? near[e] : m;
+          while (k > 0 && pos[k - 1] > x) --k;
+          while (k < m && !(pos[k] > x)) ++k;
           if (k == 0 || pos[k - 1] != x) {
             for (int q = m; q > k; --q) {
               pos[q] = pos[q - 1];
@@ -732,6 +727,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           } else {
             --k;
           }
+          near[e] = k;
           (e ? ends[k] : starts[k]) |= bit;
         }
       cand_count[axis] = m;
