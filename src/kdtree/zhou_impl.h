@@ -438,7 +438,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
 
   // Classify references, a chunk at a time in order: each reference's place among its chunk's
   // references on each side (kNoPlace: not on that side); straddling triangles are clipped to each
-  // child cell. A scan of the chunks' counts places the chunks within their nodes' children
+  // child cell (only they get boxes of their own on each side). A scan of the chunks' counts places the chunks within
+  // their nodes' children
   z.place_below.resize(refs);
   z.place_above.resize(refs);
   z.box_below.resize(refs);
@@ -467,17 +468,14 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       Aabb b = ref_box[k];
       bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
       bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
-      Aabb bb = b, ba = b;
       if (below && above) {
         uint32_t t = ref_tri[k];
-        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, &bb, &ba);
-        below = !bb.Empty();
-        above = !ba.Empty();
+        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, box_below + k, box_above + k);
+        below = !box_below[k].Empty();
+        above = !box_above[k].Empty();
       }
       place_below[k] = below ? n_below++ : kNoPlace;
       place_above[k] = above ? n_above++ : kNoPlace;
-      box_below[k] = bb;
-      box_above[k] = ba;
     }
     chunk_below[c] = n_below;
     chunk_above[c] = n_above;
@@ -590,13 +588,16 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   ParallelFor<B>("kdtree.large.scatter", refs, [=] SHEER_CPU_GPU(int64_t k) {
     uint32_t i = ref_node[k];
     uint32_t chunk = chunk_first[i] + (uint32_t(k) - act_first[i]) / kBinChunk;
+    Aabb b = ref_box[k];
+    int axis = int(act_axis[i]);
+    bool straddles = act_cut[i] == 0 && GoesBelow(b, axis, act_split[i]) && GoesAbove(b, axis, act_split[i]);
     for (int side = 0; side < 2; ++side) {
       uint32_t place = side == 0 ? place_below[k] : place_above[k];
       if (place == kNoPlace) continue;
       const uint32_t* chunk_at = side == 0 ? chunk_below : chunk_above;
       uint32_t pos = chunk_at[chunk] - chunk_at[chunk_first[i]] + place;
       uint32_t c = 2 * i + uint32_t(side);
-      Aabb box = side == 0 ? box_below[k] : box_above[k];
+      Aabb box = !straddles ? b : side == 0 ? box_below[k] : box_above[k];
       if (child_counts[c].large) {
         uint32_t dst = child_scan[c].large_refs + pos;
         n_ref_tri[dst] = ref_tri[k];
