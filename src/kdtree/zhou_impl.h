@@ -3,7 +3,6 @@
 #pragma once
 
 #include <thrust/copy.h>
-#include <thrust/functional.h>
 #include <thrust/reduce.h>
 #include <thrust/scan.h>
 
@@ -125,9 +124,10 @@ struct BinCountsPlus {
 // Relative slack of the small stage's lower bounds of the SAH cost (well above float rounding).
 constexpr float kBoundSlack = 1e-5f;
 
-// References are counted against the planes in chunks of this many per node, each chunk's counts
-// summed per node by a segmented reduction.
+// A node's references are taken in chunks of this many, the parallel items of the large stage's
+// passes over references; a node sums its chunks' results in a loop.
 constexpr uint32_t kBinChunk = 256;
+// The place of a reference on a side of the plane it is not on.
 constexpr uint32_t kNoPlace = 0xffffffffu;
 
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
