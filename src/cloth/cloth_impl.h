@@ -125,26 +125,25 @@ SHEER_CPU_GPU inline Vec3 PushOut(const Collider& k, Vec3 p) {
 
 // One colour of distance constraints: edges from particle (c, r) to (c + dc, r + dr) for
 // c = c0, c0 + c_step, ... (nc of them) and r = r0, r0 + r_step, ... (nr); no two share a particle.
+// k = w / (2 w + alpha) is the correction factor of two free particles (SolveFreeDistance).
 struct EdgeColour {
   int c0, r0, c_step, r_step, nc, nr, dc, dr;
-  float rest;
-  bool bend;
-  Divider by_nc;
+  float rest, alpha, k;
 };
 
 constexpr int kMaxColours = 16;
-// Constraints of a colour row one thread solves in turn.
-constexpr int kChunk = 16;
 
 // The graph colouring of the grid's constraints: stretch (structural edges) along the rod and down
 // the curtain, 2 colours each; shear (both cell diagonals), 2 colours each; bending as distance
-// across two cells, 4 colours along each axis.
-inline int EdgeColours(const ClothConfig& g, EdgeColour* out) {
+// across two cells, 4 colours along each axis. alpha = compliance / h^2 of the stretch and bend
+// constraints.
+inline int EdgeColours(const ClothConfig& g, float stretch_alpha, float bend_alpha, EdgeColour* out) {
   int n = 0;
   auto add = [&](int c0, int c_end, int c_step, int r0, int r_end, int r_step, int dc, int dr, float rest, bool bend) {
     int nc = c_end > c0 ? (c_end - c0 + c_step - 1) / c_step : 0;
     int nr = r_end > r0 ? (r_end - r0 + r_step - 1) / r_step : 0;
-    if (nc > 0 && nr > 0) out[n++] = {c0, r0, c_step, r_step, nc, nr, dc, dr, rest, bend, Divider::Of(uint32_t(nc))};
+    float alpha = bend ? bend_alpha : stretch_alpha, k = g.inverse_mass / (2 * g.inverse_mass + alpha);
+    if (nc > 0 && nr > 0) out[n++] = {c0, r0, c_step, r_step, nc, nr, dc, dr, rest, alpha, k};
   };
   float diagonal = sqrtf(g.dx * g.dx + g.dy * g.dy);
   for (int k = 0; k < 2; ++k) add(k, g.nx - 1, 2, 0, g.ny, 1, 1, 0, g.dx, false);
@@ -154,6 +153,129 @@ inline int EdgeColours(const ClothConfig& g, EdgeColour* out) {
   for (int k = 0; k < 4; ++k) add(k, g.nx - 2, 4, 0, g.ny, 1, 2, 0, 2 * g.dx, true);
   for (int k = 0; k < 4; ++k) add(0, g.nx, 1, k, g.ny - 2, 4, 0, 2, 2 * g.dy, true);
   return n;
+}
+
+// Colours solved in one parallel pass. Consecutive colours along the rod (dr = 0) over the same
+// rows touch only their own row's particles, so a pass can solve them row by row, colour after
+// colour within the row, with no barrier between the colours and the same result; likewise
+// colours down the curtain (dc = 0) over the same columns, column by column. Any other colour is a
+// pass of its own, row by row. Passes: stretch along, stretch down, the 4 shear colours, bending
+// along, bending down: 8 instead of 16. That suits a few CPU threads, for which each pass is a
+// barrier; a GPU wants many small work items instead: one colour per pass, in runs of kChunk
+// constraints of a row.
+constexpr int kMaxPassColours = 4;
+constexpr int kChunk = 16;
+
+struct ColourPass {
+  bool by_column = false;  // work item: one column of the colours (else a run of a row)
+  int count = 0;
+  int run = 0;  // constraints per work item along a row
+  EdgeColour colour[kMaxPassColours];
+};
+
+inline int ColourPasses(const EdgeColour* colours, int colour_count, bool fuse, ColourPass* out) {
+  int n = 0;
+  for (int i = 0; i < colour_count; ++i) {
+    const EdgeColour& e = colours[i];
+    ColourPass* last = n > 0 ? &out[n - 1] : nullptr;
+    const EdgeColour* f = last ? &last->colour[0] : nullptr;
+    bool along = e.dr == 0 && f && f->dr == 0 && f->r0 == e.r0 && f->r_step == e.r_step && f->nr == e.nr;
+    bool down = e.dc == 0 && f && f->dc == 0 && f->c0 == e.c0 && f->c_step == e.c_step && f->nc == e.nc;
+    if (fuse && ((along && !last->by_column) || (down && last->by_column)) && last->count < kMaxPassColours) {
+      last->colour[last->count++] = e;
+      last->run = e.nc > last->run ? e.nc : last->run;
+      continue;
+    }
+    ColourPass& p = out[n++];
+    p.by_column = fuse && e.dc == 0 && e.dr != 0;
+    p.count = 1;
+    p.run = fuse ? e.nc : kChunk;
+    p.colour[0] = e;
+  }
+  return n;
+}
+
+// Two free particles of equal mass: the common case, with k = w / (2 w + alpha / h^2).
+SHEER_CPU_GPU inline void SolveFreeDistance(Vec3* x, int a, int b, float rest, float k) {
+  Vec3 pa = x[a], pb = x[b], d = pa - pb;
+  float l2 = LengthSquared(d);
+  if (l2 < 1e-18f) return;
+  float l = sqrtf(l2), s = k * (rest - l) / l;
+  x[a] = pa + d * s;
+  x[b] = pb - d * s;
+}
+
+// A constraint from the rod's row, whose particles are fixed or slide along the rod only.
+SHEER_CPU_GPU inline void SolveRodDistance(const ClothConfig& g, Vec3* x, const EdgeColour& e, int a) {
+  int b = a + e.dc + e.dr * g.nx;
+  Vec3 pa = x[a], pb = x[b], d = pa - pb;
+  float l = Length(d);
+  // Sliding rings may bunch up along the rod: their edges resist stretching only
+  if (l < 1e-9f || (e.dr == 0 && g.sliding_rings && l < e.rest)) return;
+  Vec3 n = d / l;
+  Vec3 wa = InverseMass(g, 0) * n, wb = InverseMass(g, e.dr) * n;
+  float w = Dot(wa, n) + Dot(wb, n) + e.alpha;
+  if (w <= 0) return;
+  float dlambda = (e.rest - l) / w;
+  x[a] = pa + wa * dlambda;
+  x[b] = pb - wb * dlambda;
+}
+
+// count constraints of colour e, from particle a on in steps of `stride` particles, none from
+// the rod's row. The colour's values are read once: stores to x could alias them.
+SHEER_CPU_GPU SHEER_INLINE void SolveFreeRun(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) {
+  float rest = e.rest, k = e.k;
+  for (int j = 0; j < count; ++j, a += stride) SolveFreeDistance(x, a, a + offset, rest, k);
+}
+
+// What a solver pass does besides its constraints: before them, predict its particles (after
+// gathering their forces when the aerodynamics have just been updated); after them, finish them.
+constexpr uint32_t kPredict = 1, kGather = 2, kFinish = 4;
+
+// The state a substep reads and writes, and the substep's constants.
+struct ClothState {
+  Vec3 *x, *x_prev, *v, *force;
+  const Vec3* triangle_force;
+  const Collider* colliders;
+  float h, inv_h, keep;  // substep, its inverse, velocity kept after damping
+};
+
+// Each particle's external force: gravity plus a third of each adjacent triangle's force.
+SHEER_CPU_GPU inline Vec3 GatherForce(const ClothConfig& g, const Vec3* triangle_force, int c, int r) {
+  int tris[6];
+  int n = AdjacentTriangles(g, c, r, tris);
+  Vec3 f = g.gravity * g.particle_mass;
+  for (int j = 0; j < n; ++j) f += triangle_force[tris[j]];
+  return f;
+}
+
+// The external forces move the particle (explicit).
+SHEER_CPU_GPU SHEER_INLINE void PredictParticle(const ClothConfig& g, const ClothState& s, int i, int r) {
+  Vec3 vel = s.v[i] + InverseMass(g, r) * s.force[i] * s.h;
+  s.x_prev[i] = s.x[i];
+  s.x[i] = s.x[i] + vel * s.h;
+  s.v[i] = vel;
+}
+
+// Tether, collisions, then the new velocity (with damping) from the position.
+SHEER_CPU_GPU SHEER_INLINE void FinishParticle(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
+  Vec3* x = s.x;
+  if (r == 0) {
+    s.v[i] = g.sliding_rings ? (x[i] - s.x_prev[i]) * (s.inv_h * s.keep) : Vec3(0.0f);
+    return;
+  }
+  Vec3 p = x[i];
+  // Tether: no farther from the column's particle on the rod than at rest
+  if (g.tethers) {
+    Vec3 anchor = x[c], d = p - anchor;
+    float limit = r * g.dy, d2 = LengthSquared(d);
+    if (d2 > limit * limit) p = anchor + d * (limit / sqrtf(d2));
+  }
+  for (uint32_t k = 0; k < g.collider_count; ++k) p = PushOut(s.colliders[k], p);
+  p.z = Larger(p.z, g.wall_z + kClothMargin);
+  p.y = Larger(p.y, kClothMargin);
+  x[i] = p;
+  s.v[i] = (p - s.x_prev[i]) * (s.inv_h * s.keep);
 }
 
 // Kernels
@@ -178,68 +300,56 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
   });
 }
 
-// Each particle's external force: gravity plus a third of each adjacent triangle's force.
+// One pass of distance constraints (ColourPass). A row pass with kPredict must cover every row in
+// whole rows, a column pass with kFinish every column.
 template <class B>
-void GatherForces(const ClothConfig g, const Vec3* triangle_force, Vec3* force) {
-  ParallelFor<B>("cloth.gather", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-    int c, r, tris[6];
-    g.Particle(i, &c, &r);
-    int n = AdjacentTriangles(g, c, r, tris);
-    Vec3 f = g.gravity * g.particle_mass;
-    for (int j = 0; j < n; ++j) f += triangle_force[tris[j]];
-    force[i] = f;
+void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
+  const EdgeColour& first = p.colour[0];
+  if (p.by_column) {
+    ParallelFor<B>("cloth.distance_columns", first.nc, [=] SHEER_CPU_GPU(int64_t i) {
+      int c = first.c0 + first.c_step * int(i);
+      for (int k = 0; k < p.count; ++k) {
+        const EdgeColour& e = p.colour[k];
+        int a = g.Index(c, e.r0), first_free = e.r0 == 0 ? 1 : 0;
+        if (first_free) SolveRodDistance(g, s.x, e, a);
+        SolveFreeRun(s.x, e, e.dr * g.nx, a + first_free * e.r_step * g.nx, e.r_step * g.nx, e.nr - first_free);
+      }
+      if (extra & kFinish)
+        for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c, r), c, r);
+    });
+    return;
+  }
+  int runs = (first.nc + p.run - 1) / p.run;
+  ParallelFor<B>("cloth.distance_rows", int64_t(first.nr) * runs, [=] SHEER_CPU_GPU(int64_t i) {
+    int row = int(i) / runs, first_j = (int(i) - row * runs) * p.run;
+    int r = first.r0 + first.r_step * row;
+    if (extra & kPredict)
+      for (int c = 0; c < g.nx; ++c) {
+        int particle = g.Index(c, r);
+        if (extra & kGather) s.force[particle] = GatherForce(g, s.triangle_force, c, r);
+        PredictParticle(g, s, particle, r);
+      }
+    for (int k = 0; k < p.count; ++k) {
+      const EdgeColour& e = p.colour[k];
+      int a = g.Index(e.c0 + e.c_step * first_j, r), count = e.nc - first_j < p.run ? e.nc - first_j : p.run;
+      if (r > 0) {
+        SolveFreeRun(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
+        continue;
+      }
+      for (int j = 0; j < count; ++j, a += e.c_step) SolveRodDistance(g, s.x, e, a);
+    }
   });
 }
 
-// The external forces move the particles (explicit).
+// Predict every particle (where the first solver pass does not), after gathering the forces
+// when the aerodynamics have just been updated.
 template <class B>
-void Predict(const ClothConfig g, Vec3* x, Vec3* x_prev, Vec3* v, const Vec3* force, float h) {
+void Predict(const ClothConfig g, const ClothState s, bool gather) {
   ParallelFor<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-    int r = int(g.by_nx.Quotient(uint32_t(i)));
-    Vec3 vel = v[i] + InverseMass(g, r) * force[i] * h;
-    x_prev[i] = x[i];
-    x[i] = x[i] + vel * h;
-    v[i] = vel;
-  });
-}
-
-// Two free particles of equal mass: the common case, with k = w / (2 w + alpha / h^2).
-SHEER_CPU_GPU inline void SolveFreeDistance(Vec3* x, int a, int b, float rest, float k) {
-  Vec3 pa = x[a], pb = x[b], d = pa - pb;
-  float l2 = LengthSquared(d);
-  if (l2 < 1e-18f) return;
-  float l = sqrtf(l2), s = k * (rest - l) / l;
-  x[a] = pa + d * s;
-  x[b] = pb - d * s;
-}
-
-template <class B>
-void SolveDistanceColour(const ClothConfig g, Vec3* x, const EdgeColour e, float alpha_tilde) {
-  float k = g.inverse_mass / (2 * g.inverse_mass + alpha_tilde), rest = e.rest;
-  int chunks = (e.nc + kChunk - 1) / kChunk;
-  ParallelFor<B>("cloth.distance", int64_t(chunks) * e.nr, [=] SHEER_CPU_GPU(int64_t i) {
-    int row = int(i / chunks), chunk = int(i - int64_t(row) * chunks);
-    int r = e.r0 + e.r_step * row;
-    int first = chunk * kChunk, last = first + kChunk < e.nc ? first + kChunk : e.nc;
-    int a = g.Index(e.c0 + e.c_step * first, r), offset = e.dc + e.dr * g.nx;
-    if (r > 0) {
-      for (int j = first; j < last; ++j, a += e.c_step) SolveFreeDistance(x, a, a + offset, rest, k);
-      return;
-    }
-    for (int j = first; j < last; ++j, a += e.c_step) {
-      int b = a + offset;
-      Vec3 pa = x[a], pb = x[b], d = pa - pb;
-      float l = Length(d);
-      // Sliding rings may bunch up along the rod: their edges resist stretching only
-      if (l < 1e-9f || (e.dr == 0 && g.sliding_rings && l < rest)) continue;
-      Vec3 n = d / l;
-      Vec3 wa = InverseMass(g, r) * n, wb = InverseMass(g, r + e.dr) * n;
-      float w = Dot(wa, n) + Dot(wb, n) + alpha_tilde;
-      if (w <= 0) continue;
-      float dlambda = (rest - l) / w;
-      x[a] = pa + wa * dlambda;
-      x[b] = pb - wb * dlambda;
-    }
+    int c, r;
+    g.Particle(i, &c, &r);
+    if (gather) s.force[i] = GatherForce(g, s.triangle_force, c, r);
+    PredictParticle(g, s, int(i), r);
   });
 }
 
@@ -257,29 +367,13 @@ void SlideRings(const ClothConfig g, Vec3* x) {
   });
 }
 
-// Tethers, collisions, then the new velocities (with damping) from the positions.
+// Finish every particle (where the last solver pass could not).
 template <class B>
-void Finish(const ClothConfig g, Vec3* x, const Vec3* x_prev, Vec3* v, const Collider* colliders, float h) {
-  float keep = Larger(0.0f, 1 - g.damping * h), inv_h = 1 / h;
+void Finish(const ClothConfig g, const ClothState s) {
   ParallelFor<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
     int c, r;
     g.Particle(i, &c, &r);
-    if (r == 0) {
-      v[i] = g.sliding_rings ? (x[i] - x_prev[i]) * (inv_h * keep) : Vec3(0.0f);
-      return;
-    }
-    Vec3 p = x[i];
-    // Tether: no farther from the column's particle on the rod than at rest
-    if (g.tethers) {
-      Vec3 anchor = x[c], d = p - anchor;
-      float limit = r * g.dy, d2 = LengthSquared(d);
-      if (d2 > limit * limit) p = anchor + d * (limit / sqrtf(d2));
-    }
-    for (uint32_t k = 0; k < g.collider_count; ++k) p = PushOut(colliders[k], p);
-    p.z = Larger(p.z, g.wall_z + kClothMargin);
-    p.y = Larger(p.y, kClothMargin);
-    x[i] = p;
-    v[i] = (p - x_prev[i]) * (inv_h * keep);
+    FinishParticle(g, s, int(i), c, r);
   });
 }
 
@@ -437,24 +531,40 @@ template <class B>
 void ClothSimulation<B>::Advance() {
   const ClothConfig g = config_;
   float h = float(kClothStep / g.substeps);
-  float stretch_alpha = g.stretch_compliance / (h * h), bend_alpha = g.bend_compliance / (h * h);
   cloth::EdgeColour colours[cloth::kMaxColours];
-  int colour_count = cloth::EdgeColours(g, colours);
-  Vec3 *x = Data(x_), *x_prev = Data(x_prev_), *v = Data(v_), *triangle_force = Data(triangle_force_);
-  Vec3* force = Data(particle_force_);
+  int colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
+  // Fused passes on the CPU, one colour per pass in small runs on a GPU (ColourPasses)
+  bool fuse = B::kKind == BackendKind::kCpu;
+  cloth::ColourPass passes[cloth::kMaxColours];
+  int pass_count = cloth::ColourPasses(colours, colour_count, fuse, passes);
+  cloth::ClothState s;
+  s.x = Data(x_);
+  s.x_prev = Data(x_prev_);
+  s.v = Data(v_);
+  s.force = Data(particle_force_);
+  s.triangle_force = Data(triangle_force_);
+  s.colliders = colliders_.empty() ? nullptr : Data(colliders_);
+  s.h = h;
+  s.inv_h = 1 / h;
+  s.keep = cloth::Larger(0.0f, 1 - g.damping * h);
+  // Fused, the first pass (stretch along the rod, every row) predicts; the last finishes where it
+  // is a column pass over every column and no ring sweep must come between
+  const cloth::ColourPass& last = passes[pass_count - 1];
+  bool finish_in_pass = fuse && last.by_column && last.colour[0].nc == g.nx && !g.sliding_rings;
   float* air_speed = Data(air_speed_);
-  const Collider* colliders = colliders_.empty() ? nullptr : Data(colliders_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
-  for (int s = 0; s < g.substeps; ++s) {
-    if (s % kAerodynamicsInterval == 0) {
-      cloth::AerodynamicForces<B>(g, x, v, air_speed, triangle_force);
-      cloth::GatherForces<B>(g, triangle_force, force);
+  for (int step = 0; step < g.substeps; ++step) {
+    bool aerodynamics = step % kAerodynamicsInterval == 0;
+    if (aerodynamics) cloth::AerodynamicForces<B>(g, s.x, s.v, air_speed, Data(triangle_force_));
+    if (!fuse) cloth::Predict<B>(g, s, aerodynamics);
+    for (int p = 0; p < pass_count; ++p) {
+      uint32_t extra = 0;
+      if (p == 0 && fuse) extra |= cloth::kPredict | (aerodynamics ? cloth::kGather : 0);
+      if (p == pass_count - 1 && finish_in_pass) extra |= cloth::kFinish;
+      cloth::SolvePass<B>(g, s, passes[p], extra);
     }
-    cloth::Predict<B>(g, x, x_prev, v, force, h);
-    for (int k = 0; k < colour_count; ++k)
-      cloth::SolveDistanceColour<B>(g, x, colours[k], colours[k].bend ? bend_alpha : stretch_alpha);
-    if (g.sliding_rings) cloth::SlideRings<B>(g, x);
-    cloth::Finish<B>(g, x, x_prev, v, colliders, h);
+    if (g.sliding_rings) cloth::SlideRings<B>(g, s.x);
+    if (!finish_in_pass) cloth::Finish<B>(g, s);
   }
   ++steps_;
 }
