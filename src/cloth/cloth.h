@@ -96,8 +96,8 @@ class ClothSimulation {
   Vector<Vec3> particle_force_;  // gravity plus the adjacent triangles' share, per particle
   Vector<float> air_speed_;      // wind speed per column of cells this step
   mutable Vector<Vec3> vertex_normal_;
-  Vector<Collider> colliders_;
-  double pending_ = 0;  // seconds asked for but not yet simulated
+  Vector<Collider> colliders_;  // grown by the collision margin
+  double pending_ = 0;          // seconds asked for but not yet simulated
   uint64_t steps_ = 0;
 };
 

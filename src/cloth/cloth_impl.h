@@ -101,15 +101,23 @@ SHEER_CPU_GPU inline Vec3 AerodynamicForce(const ClothConfig& g, Vec3 cross, Vec
   return (drag + lift) * (-0.25f * kAirDensity);
 }
 
-// Push a point out of a collider grown by the collision margin.
+// A collider grown by the collision margin, as the kernels keep it.
+inline Collider Grown(Collider k) {
+  k.radius = k.radius + kClothMargin;
+  k.lo = k.lo - Vec3(kClothMargin);
+  k.hi = k.hi + Vec3(kClothMargin);
+  return k;
+}
+
+// Push a point out of a grown collider.
 SHEER_CPU_GPU inline Vec3 PushOut(const Collider& k, Vec3 p) {
   if (k.type == Collider::kSphere) {
     Vec3 d = p - k.center;
-    float radius = k.radius + kClothMargin, d2 = LengthSquared(d);
+    float radius = k.radius, d2 = LengthSquared(d);
     if (d2 >= radius * radius) return p;
     return d2 > 1e-12f ? k.center + d * (radius / sqrtf(d2)) : k.center + Vec3(0, radius, 0);
   }
-  Vec3 lo = k.lo - Vec3(kClothMargin), hi = k.hi + Vec3(kClothMargin);
+  Vec3 lo = k.lo, hi = k.hi;
   if (p.x <= lo.x || p.y <= lo.y || p.z <= lo.z || p.x >= hi.x || p.y >= hi.y || p.z >= hi.z) return p;
   // Leave through the nearest face
   int axis = 0;
@@ -505,8 +513,9 @@ void ClothSimulation<B>::Init(const Scene& scene) {
   particle_force_.assign(rest.size(), Vec3(0.0f));
   air_speed_.assign(g.nx - 1, 0.0f);
   vertex_normal_.assign(rest.size(), Vec3(0, 0, 1));
-  colliders_.resize(scene.colliders.size());
-  if (!scene.colliders.empty()) thrust::copy(scene.colliders.begin(), scene.colliders.end(), colliders_.begin());
+  std::vector<Collider> grown(scene.colliders.size());
+  for (size_t k = 0; k < grown.size(); ++k) grown[k] = cloth::Grown(scene.colliders[k]);
+  colliders_ = grown;
   pending_ = 0;
   steps_ = 0;
 }
