@@ -1,5 +1,5 @@
 // The cloth kernels, written once over the backend B, and ClothSimulation<B> on top of them.
-// Included by cloth.cpp (CpuBackend) and cloth.cu (CudaBackend) only.
+// Included by cloth.cpp (CpuBackend), cloth.cu (CudaBackend) and the tests of the passes.
 #pragma once
 
 #include <thrust/copy.h>
