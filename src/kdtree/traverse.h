@@ -4,14 +4,128 @@
 #pragma once
 
 #include "kdtree/kdtree.h"
-#include "kdtree/watertight4.h"
 
 namespace sheer {
+
+constexpr uint32_t kNoTriangle = 0xffffffffu;
+
+struct Hit {
+  float t = kInfinity;
+  float u = 0, v = 0;  // barycentric weights of p1 and p2
+  uint32_t tri = kNoTriangle;
+};
 
 struct TraversalCounters {
   uint32_t nodes = 0;      // nodes visited
   uint32_t triangles = 0;  // ray-triangle tests
 };
+
+// A ray prepared for the watertight test (Woop, Benthin, Wald 2013): the axis permutation and
+// shear that make its direction +z, and its origin in the permuted axes, computed once per ray
+// rather than once per triangle.
+struct WatertightRay {
+  int kx = 0, ky = 1, kz = 2;
+  float ox = 0, oy = 0, oz = 0;
+  float sx = 0, sy = 0, sz = 0;
+  bool valid = false;  // false for a zero direction, which hits nothing
+};
+
+SHEER_CPU_GPU inline WatertightRay MakeWatertightRay(const Ray& ray) {
+  WatertightRay w;
+  // Permute so the ray's largest direction component is z
+  Vec3 ad = Abs(ray.d);
+  w.kz = MaxAxis(ad);
+  if (ad[w.kz] == 0) return w;
+  w.kx = w.kz + 1 == 3 ? 0 : w.kz + 1;
+  w.ky = w.kx + 1 == 3 ? 0 : w.kx + 1;
+  if (ray.d[w.kz] < 0) {
+    int k = w.kx;
+    w.kx = w.ky;
+    w.ky = k;
+  }
+  w.ox = ray.o[w.kx];
+  w.oy = ray.o[w.ky];
+  w.oz = ray.o[w.kz];
+  w.sx = ray.d[w.kx] / ray.d[w.kz];
+  w.sy = ray.d[w.ky] / ray.d[w.kz];
+  w.sz = 1.0f / ray.d[w.kz];
+  w.valid = true;
+  return w;
+}
+
+// A triangle as the leaves hold it for traversal: its three vertices one after another, so a
+// ray's axis permutation picks their components by index, and the triangle's index.
+struct LeafTriangle {
+  float v[9];
+  uint32_t tri;
+};
+
+SHEER_CPU_GPU inline LeafTriangle MakeLeafTriangle(Vec3 p0, Vec3 p1, Vec3 p2, uint32_t tri) {
+  return LeafTriangle{{p0.x, p0.y, p0.z, p1.x, p1.y, p1.z, p2.x, p2.y, p2.z}, tri};
+}
+
+// The edge functions again in double, for the rare ray that passes exactly through an edge.
+SHEER_CPU_GPU inline void EdgeFunctionsInDouble(float ax, float ay, float bx, float by, float cx, float cy, float* u,
+                                                float* v, float* w) {
+  *u = float(double(cx) * double(by) - double(cy) * double(bx));
+  *v = float(double(ax) * double(cy) - double(ay) * double(cx));
+  *w = float(double(bx) * double(ay) - double(by) * double(ax));
+}
+
+// Watertight ray-triangle test of a prepared ray's line: false where the line misses the
+// triangle; otherwise its distance t (of either sign) and the barycentric weights of p1 and p2.
+SHEER_CPU_GPU SHEER_INLINE bool LineCrossesTriangle(const WatertightRay& ray, const LeafTriangle& tri, float* t,
+                                                    float* b1, float* b2) {
+  if (!ray.valid) return false;
+  const float* a = tri.v;
+  const float* b = tri.v + 3;
+  const float* c = tri.v + 6;
+  int kx = ray.kx, ky = ray.ky, kz = ray.kz;
+  float sx = ray.sx, sy = ray.sy, sz = ray.sz;
+  // Vertices relative to the origin, permuted and sheared into ray space
+  float az = a[kz] - ray.oz, bz = b[kz] - ray.oz, cz = c[kz] - ray.oz;
+  float ax = (a[kx] - ray.ox) - sx * az, ay = (a[ky] - ray.oy) - sy * az;
+  float bx = (b[kx] - ray.ox) - sx * bz, by = (b[ky] - ray.oy) - sy * bz;
+  float cx = (c[kx] - ray.ox) - sx * cz, cy = (c[ky] - ray.oy) - sy * cz;
+  // Scaled barycentric coordinates. Rounding never flips the sign of a non-zero one, so mixed
+  // signs miss at once; again in double where an edge passes exactly through the ray.
+  float u = cx * by - cy * bx;
+  float v = ax * cy - ay * cx;
+  float w = bx * ay - by * ax;
+  if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
+  if (u == 0 || v == 0 || w == 0) {
+    EdgeFunctionsInDouble(ax, ay, bx, by, cx, cy, &u, &v, &w);
+    if ((u < 0 || v < 0 || w < 0) && (u > 0 || v > 0 || w > 0)) return false;
+  }
+  float det = u + v + w;
+  if (det == 0) return false;
+  float t_scaled = u * (sz * az) + v * (sz * bz) + w * (sz * cz);
+  float inv_det = 1.0f / det;
+  *t = t_scaled * inv_det;
+  *b1 = v * inv_det;
+  *b2 = w * inv_det;
+  return true;
+}
+
+// Watertight ray-triangle test of a prepared ray. Records a hit with t in (tmin, hit->t).
+SHEER_CPU_GPU SHEER_INLINE bool IntersectTriangle(const WatertightRay& ray, const LeafTriangle& tri, float tmin,
+                                                  Hit* hit) {
+  float t, b1, b2;
+  if (!LineCrossesTriangle(ray, tri, &t, &b1, &b2) || !(t > tmin) || !(t < hit->t)) return false;
+  hit->t = t;
+  hit->u = b1;
+  hit->v = b2;
+  return true;
+}
+
+SHEER_CPU_GPU inline bool IntersectTriangle(const WatertightRay& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin, Hit* hit) {
+  return IntersectTriangle(ray, MakeLeafTriangle(p0, p1, p2, 0), tmin, hit);
+}
+
+// Watertight ray-triangle test. Records a hit with t in (tmin, hit->t).
+SHEER_CPU_GPU inline bool IntersectTriangle(const Ray& ray, Vec3 p0, Vec3 p1, Vec3 p2, float tmin, Hit* hit) {
+  return IntersectTriangle(MakeWatertightRay(ray), p0, p1, p2, tmin, hit);
+}
 
 // Parametric interval of a ray inside a box; false where it misses. Zero direction components
 // are handled by the origin's position, never by 0 * inf; a quotient, not a product with the
@@ -61,11 +175,9 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
   Entry stack[kTraversalStackSize];
   int sp = 0;
   uint32_t node = 0;
-  // The ray by axis, so a node's split axis picks its components by index; the inverse direction
-  // turns the division of every step into a product (infinite for a component too small to invert)
+  // The ray by axis, so a node's split axis picks its components by index
   const float origin[3] = {ray.o.x, ray.o.y, ray.o.z};
   const float dir[3] = {ray.d.x, ray.d.y, ray.d.z};
-  const float inv_dir[3] = {1.0f / ray.d.x, 1.0f / ray.d.y, 1.0f / ray.d.z};
   for (;;) {
     KdNode n = tree.nodes[node];
     if (counters) counters->nodes++;
@@ -86,11 +198,10 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
         }
         continue;
       }
-      // NaN (0 * inf, an origin on the plane with a direction too small to invert) means 0
-      float t_split = (split - o) * inv_dir[a];
+      float t_split = (split - o) / d;
       bool below_first = o < split || (o == split && d < 0);
       uint32_t near_child = below_first ? left : right, far_child = below_first ? right : left;
-      if (!(t_split > 0) || t_split > t1 * (1 + kIntervalSlack)) {
+      if (t_split <= 0 || t_split > t1 * (1 + kIntervalSlack)) {
         node = near_child;
       } else if (t_split < t0 * (1 - kIntervalSlack)) {
         node = far_child;
@@ -161,26 +272,12 @@ SHEER_CPU_GPU bool IntersectClosest(const KdTreeView& tree, const L& leaf_tris, 
   TraverseLeaves(
       tree, ray, tmin > 0 ? tmin : 0, tmax,
       [&](KdNode n, float, float) {
-        // Test the leaf's triangles not tested before, kLeafBatch at a time, in leaf order
+        // Test the leaf's triangles not tested before
         uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
-        for (uint32_t k = first; k < last;) {
-          uint32_t batch[kLeafBatch], ids[kLeafBatch];
-          int size = 0;
-          for (; k < last && size < kLeafBatch; ++k) {
-            uint32_t tri = leaf_tris[k].tri;
-            if (tested.Seen(tri)) continue;
-            batch[size] = k;
-            ids[size++] = tri;
-          }
-          BatchCrossings<kLeafBatch> c;
-          uint32_t crosses = size > 0 ? LineCrossesTriangles(wray, leaf_tris, batch, size, &c) : 0u;
-          for (int i = 0; i < size; ++i) {
-            if (!(crosses >> i & 1) || !(c.t[i] > tmin) || !(c.t[i] < hit->t)) continue;
-            hit->t = c.t[i];
-            hit->u = c.b1[i];
-            hit->v = c.b2[i];
-            hit->tri = ids[i];
-          }
+        for (uint32_t k = first; k < last; ++k) {
+          const auto& tri = leaf_tris[k];
+          if (tested.Seen(tri.tri)) continue;
+          if (IntersectTriangle(wray, tri, tmin, hit)) hit->tri = tri.tri;
         }
         if (counters) counters->triangles += last - first;
         return hit->t;
@@ -231,41 +328,27 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
     uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     float leaf_end = t1 * (1 + kIntervalSlack);
     leaf_end = leaf_end < tmax ? leaf_end : tmax;
-    // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found; the
-    // triangles tested kLeafBatch at a time, in leaf order
+    // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found
     Hit crossing[kLeafCrossings];
     int crossings = 0;
     bool overflow = false;
-    for (uint32_t k = first; k < last && !overflow;) {
-      uint32_t batch[kLeafBatch], ids[kLeafBatch];
-      int size = 0;
-      for (; k < last && size < kLeafBatch; ++k) {
-        uint32_t tri = leaf_tris[k].tri;
-        if (missed.Has(tri)) continue;
-        batch[size] = k;
-        ids[size++] = tri;
+    for (uint32_t k = first; k < last; ++k) {
+      const auto& tri = leaf_tris[k];
+      if (missed.Has(tri.tri)) continue;
+      Hit hit;
+      if (!LineCrossesTriangle(wray, tri, &hit.t, &hit.u, &hit.v) || !(hit.t > last_t)) {
+        missed.Add(tri.tri);
+        continue;
       }
-      BatchCrossings<kLeafBatch> c;
-      uint32_t crosses = size > 0 ? LineCrossesTriangles(wray, leaf_tris, batch, size, &c) : 0u;
-      for (int i = 0; i < size; ++i) {
-        if (!(crosses >> i & 1) || !(c.t[i] > last_t)) {
-          missed.Add(ids[i]);
-          continue;
-        }
-        if (!(c.t[i] < leaf_end)) continue;
-        if (crossings == kLeafCrossings) {
-          overflow = true;
-          break;
-        }
-        Hit hit;
-        hit.t = c.t[i];
-        hit.u = c.b1[i];
-        hit.v = c.b2[i];
-        hit.tri = ids[i];
-        int j = crossings++;
-        for (; j > 0 && crossing[j - 1].t > hit.t; --j) crossing[j] = crossing[j - 1];
-        crossing[j] = hit;
+      if (!(hit.t < leaf_end)) continue;
+      hit.tri = tri.tri;
+      if (crossings == kLeafCrossings) {
+        overflow = true;
+        break;
       }
+      int j = crossings++;
+      for (; j > 0 && crossing[j - 1].t > hit.t; --j) crossing[j] = crossing[j - 1];
+      crossing[j] = hit;
     }
     if (!overflow) {
       for (int j = 0; j < crossings; ++j) {
