@@ -206,7 +206,9 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
       } else if (t_split < t0 * (1 - kIntervalSlack)) {
         node = far_child;
       } else {
-        stack[sp++] = {far_child, t_split < t0 ? t0 : t_split, t1};
+        // The far child starts at the crossing, kept within [t0, t1] so that entries deeper in
+        // the stack never start nearer than those above them (the early stop below relies on it)
+        stack[sp++] = {far_child, t_split < t0 ? t0 : (t_split > t1 ? t1 : t_split), t1};
         node = near_child;
         t1 = t_split > t1 ? t1 : t_split;
       }
