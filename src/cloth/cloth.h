@@ -72,6 +72,9 @@ class ClothSimulation {
   void Step(float dt);
   // A new mean wind speed (m/s, [0, 100]) from the next step on; the motion so far is kept.
   void SetWindSpeed(float speed);
+  // Constraints solved in fused passes (the CPU's schedule) or one colour per pass (a GPU's); the
+  // positions are the same either way. The default is the backend's.
+  void SetFusedPasses(bool fused) { fused_passes_ = fused; }
   // 2 x (columns - 1) x (rows - 1).
   uint32_t TriangleCount() const { return uint32_t(2 * (config_.nx - 1) * (config_.ny - 1)); }
   // Writes the curtain's world-space triangles, with smooth area-weighted vertex normals, into
@@ -99,6 +102,7 @@ class ClothSimulation {
   Vector<Collider> colliders_;  // grown by the collision margin
   double pending_ = 0;          // seconds asked for but not yet simulated
   uint64_t steps_ = 0;
+  bool fused_passes_ = B::kKind == BackendKind::kCpu;
 };
 
 }  // namespace sheer

@@ -520,7 +520,9 @@ void ClothSimulation<B>::Init(const Scene& scene) {
   vertex_normal_.assign(rest.size(), Vec3(0, 0, 1));
   std::vector<Collider> grown(scene.colliders.size());
   for (size_t k = 0; k < grown.size(); ++k) grown[k] = cloth::Grown(scene.colliders[k]);
-  colliders_ = grown;
+  // Copied only when not empty: Thrust dereferences the null begin of an empty std::vector (UBSan)
+  colliders_.resize(grown.size());
+  if (!grown.empty()) thrust::copy(grown.begin(), grown.end(), colliders_.begin());
   pending_ = 0;
   steps_ = 0;
 }
@@ -548,9 +550,14 @@ void ClothSimulation<B>::Advance() {
   cloth::EdgeColour colours[cloth::kMaxColours];
   int colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
   // Fused passes on the CPU, one colour per pass in small runs on a GPU (ColourPasses)
-  bool fuse = B::kKind == BackendKind::kCpu;
+  bool fuse = fused_passes_;
   cloth::ColourPass passes[cloth::kMaxColours];
   int pass_count = cloth::ColourPasses(colours, colour_count, fuse, passes);
+  // Predicting in the first pass needs it to take whole rows, every row
+  const cloth::ColourPass& first = passes[0];
+  if (fuse && (first.by_column || first.colour[0].r0 != 0 || first.colour[0].r_step != 1 ||
+               first.colour[0].nr != g.ny || first.run < first.colour[0].nc))
+    throw Error("cloth: the first fused constraint pass does not cover every row");
   cloth::ClothState s;
   s.x = Data(x_);
   s.x_prev = Data(x_prev_);

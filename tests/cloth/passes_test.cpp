@@ -48,5 +48,37 @@ TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
   }
 }
 
+// Whole steps (aerodynamics, predict, constraints, tethers, colliders, rings): the CPU's fused
+// schedule, with predict and finish inside the passes, against the GPU's, run on the CPU.
+TEST(ClothPasses, FusedStepsGiveTheSamePositionsAsTheGpuSchedule) {
+  for (int rows : {2, 3, 23})
+    for (bool rings : {false, true}) {
+      Scene scene;
+      scene.curtain.enabled = true;
+      scene.curtain.columns = 37;
+      scene.curtain.rows = rows;
+      scene.curtain.sliding_rings = rings;
+      scene.curtain.tethers = true;
+      scene.wind.speed = 3;
+      scene.wind.gust_strength = 0.5f;
+      Collider box;
+      box.type = Collider::kBox;
+      box.lo = scene.curtain.rod_start + Vec3(0.3f, -0.6f * scene.curtain.height, -0.2f);
+      box.hi = box.lo + Vec3(0.4f, 0.3f, 0.3f);
+      scene.colliders.push_back(box);
+      ClothSimulation<CpuBackend> fused, by_colour;
+      fused.Init(scene);
+      by_colour.Init(scene);
+      fused.SetFusedPasses(true);
+      by_colour.SetFusedPasses(false);
+      fused.Step(0.5f);
+      by_colour.Step(0.5f);
+      std::vector<Vec3> a = fused.Positions(), b = by_colour.Positions();
+      ASSERT_EQ(a.size(), b.size());
+      for (size_t i = 0; i < a.size(); ++i)
+        ASSERT_EQ(a[i], b[i]) << "particle " << i << " rows " << rows << " rings " << rings;
+    }
+}
+
 }  // namespace
 }  // namespace sheer
