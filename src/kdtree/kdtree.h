@@ -16,8 +16,7 @@
 namespace sheer {
 
 // Cost constants of Eq. (6), shared by both builders: C_i = 1 per triangle test, C_ts per
-// traversal step. Measured on the frame loop, not taken from the literature (Wald and Havran's
-// K_T / K_I = 15 / 20 = 0.75 built a tree twice as deep for no faster trace): docs/kdtree.md.
+// traversal step, chosen by timing the frame loop (docs/kdtree.md).
 constexpr float kIntersectCost = 1.0f;
 constexpr float kTraversalCost = 1.5f;
 // Large nodes hold more than T triangles; small nodes fit a 64-bit triangle mask.

@@ -697,6 +697,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
     // (owners: the triangles whose box starts or ends there), with masks of the triangles below and
     // above: below = lo < s or flat at s, above = hi > s, as prefix unions over the sorted planes
     constexpr int kAxisCandidates = 2 * kLargeNodeSize;
+    static_assert(kAxisCandidates <= 255, "candidate ranges are kept in uint8_t");
     float cand_pos[3 * kAxisCandidates];
     uint64_t cand_owner[3 * kAxisCandidates], cand_below[3 * kAxisCandidates], cand_above[3 * kAxisCandidates];
     uint64_t cand_started[3 * kAxisCandidates];
