@@ -127,6 +127,12 @@ constexpr float kBoundSlack = 1e-5f;
 // A node's references are taken in chunks of this many, the parallel items of the large stage's
 // passes over references; a node sums its chunks' results in a loop.
 constexpr uint32_t kBinChunk = 256;
+// The references [*begin, *end) of chunk c, which belongs to node i.
+SHEER_CPU_GPU inline void ChunkRange(const uint32_t* act_first, const uint32_t* chunk_first, uint32_t i, uint32_t c,
+                                     uint32_t* begin, uint32_t* end) {
+  *begin = act_first[i] + (c - chunk_first[i]) * kBinChunk;
+  *end = *begin + kBinChunk < act_first[i + 1] ? *begin + kBinChunk : act_first[i + 1];
+}
 // The place of a reference on a side of the plane it is not on.
 constexpr uint32_t kNoPlace = 0xffffffffu;
 
@@ -320,15 +326,15 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       else
         i_end = mid;
     }
-    uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
-    uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+    uint32_t begin, end;
+    ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
     Aabb box;
     for (uint32_t k = begin; k < end; ++k) box = AabbUnion()(box, ref_box[k]);
     chunk_node[c] = i;
     chunk_box[c] = box;
   });
   z.act_tight.resize(nodes);
-  Aabb* act_tight_out = Data(z.act_tight);
+  Aabb* act_tight = Data(z.act_tight);
 
   // Split each node: empty-space cut where one side is more than Ce empty, else the longest axis
   z.act_axis.resize(nodes);
@@ -337,7 +343,6 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   uint32_t* act_axis = Data(z.act_axis);
   uint32_t* act_cut = Data(z.act_cut);
   float* act_split = Data(z.act_split);
-  const Aabb* act_tight = Data(z.act_tight);
   uint32_t* bn_kind = Data(z.bn_kind);
   uint32_t* bn_child = Data(z.bn_child);
   float* bn_split = Data(z.bn_split);
@@ -345,7 +350,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     // Tight node box: the union of its chunks' boxes
     Aabb tight_all;
     for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) tight_all = AabbUnion()(tight_all, chunk_box[c]);
-    act_tight_out[i] = tight_all;
+    act_tight[i] = tight_all;
     Aabb cell = act_cell[i];
     Aabb tight = Intersection(tight_all, cell);
     Vec3 extent = cell.Extent();
@@ -392,8 +397,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       // bin, corrected against the planes), then prefix sums over those counts
       uint32_t first_below[kLargeBins] = {}, first_not_above[kLargeBins] = {};
       float bin_scale = float(kLargeBins) / (tight.hi[axis] - tight.lo[axis]);
-      uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
-      uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+      uint32_t begin, end;
+      ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
       for (uint32_t k = begin; k < end; ++k) {
         float lo = ref_box[k].lo[axis], hi = ref_box[k].hi[axis];
         ++first_below[PlanesBelow(planes, tight.lo[axis], bin_scale, lo, lo != hi)];
@@ -461,8 +466,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     int axis = int(act_axis[i]);
     float split = act_split[i];
     uint32_t cut = act_cut[i];
-    uint32_t begin = act_first[i] + (uint32_t(c) - chunk_first[i]) * kBinChunk;
-    uint32_t end = begin + kBinChunk < act_first[i + 1] ? begin + kBinChunk : act_first[i + 1];
+    uint32_t begin, end;
+    ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
     uint32_t n_below = 0, n_above = 0;
     for (uint32_t k = begin; k < end; ++k) {
       Aabb b = ref_box[k];
