@@ -61,11 +61,28 @@ SHEER_CPU_GPU inline Vec3 Cross(Vec3 a, Vec3 b) {
 SHEER_CPU_GPU inline float LengthSquared(Vec3 a) { return Dot(a, a); }
 SHEER_CPU_GPU inline float Length(Vec3 a) { return sqrtf(Dot(a, a)); }
 SHEER_CPU_GPU inline Vec3 Normalize(Vec3 a) { return a / Length(a); }
-SHEER_CPU_GPU inline Vec3 Min(Vec3 a, Vec3 b) { return {fminf(a.x, b.x), fminf(a.y, b.y), fminf(a.z, b.z)}; }
-SHEER_CPU_GPU inline Vec3 Max(Vec3 a, Vec3 b) { return {fmaxf(a.x, b.x), fmaxf(a.y, b.y), fmaxf(a.z, b.z)}; }
+// fmaxf and fminf, bit for bit (a NaN operand gives the other one; equal values give a), inline on
+// the host too: GCC calls glibc for them unless math may ignore NaNs, and the shading and traversal
+// code calls them per ray.
+SHEER_CPU_GPU inline float FMax(float a, float b) {
+#if defined(__CUDA_ARCH__)
+  return fmaxf(a, b);
+#else
+  return a >= b ? a : (b == b ? b : a);
+#endif
+}
+SHEER_CPU_GPU inline float FMin(float a, float b) {
+#if defined(__CUDA_ARCH__)
+  return fminf(a, b);
+#else
+  return a <= b ? a : (b == b ? b : a);
+#endif
+}
+SHEER_CPU_GPU inline Vec3 Min(Vec3 a, Vec3 b) { return {FMin(a.x, b.x), FMin(a.y, b.y), FMin(a.z, b.z)}; }
+SHEER_CPU_GPU inline Vec3 Max(Vec3 a, Vec3 b) { return {FMax(a.x, b.x), FMax(a.y, b.y), FMax(a.z, b.z)}; }
 SHEER_CPU_GPU inline Vec3 Abs(Vec3 a) { return {fabsf(a.x), fabsf(a.y), fabsf(a.z)}; }
-SHEER_CPU_GPU inline float MaxComponent(Vec3 a) { return fmaxf(a.x, fmaxf(a.y, a.z)); }
-SHEER_CPU_GPU inline float MinComponent(Vec3 a) { return fminf(a.x, fminf(a.y, a.z)); }
+SHEER_CPU_GPU inline float MaxComponent(Vec3 a) { return FMax(a.x, FMax(a.y, a.z)); }
+SHEER_CPU_GPU inline float MinComponent(Vec3 a) { return FMin(a.x, FMin(a.y, a.z)); }
 SHEER_CPU_GPU inline float Average(Vec3 a) { return (a.x + a.y + a.z) * (1.0f / 3.0f); }
 SHEER_CPU_GPU inline bool IsFinite(float v) {
 #if defined(__CUDA_ARCH__)
@@ -75,7 +92,7 @@ SHEER_CPU_GPU inline bool IsFinite(float v) {
 #endif
 }
 SHEER_CPU_GPU inline bool IsFinite(Vec3 a) { return IsFinite(a.x) && IsFinite(a.y) && IsFinite(a.z); }
-SHEER_CPU_GPU inline float Clamp(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
+SHEER_CPU_GPU inline float Clamp(float v, float lo, float hi) { return FMin(FMax(v, lo), hi); }
 SHEER_CPU_GPU inline Vec3 Lerp(float t, Vec3 a, Vec3 b) { return a * (1 - t) + b * t; }
 SHEER_CPU_GPU inline Vec3 Exp(Vec3 a) { return {expf(a.x), expf(a.y), expf(a.z)}; }
 SHEER_CPU_GPU inline Vec3 Pow(Vec3 a, float e) { return {powf(a.x, e), powf(a.y, e), powf(a.z, e)}; }
@@ -141,7 +158,7 @@ struct Frame {
 // Offsets a ray origin along the geometric normal, scaled to the point's magnitude,
 // so a spawned ray does not hit the surface it leaves.
 SHEER_CPU_GPU inline Vec3 OffsetRayOrigin(Vec3 p, Vec3 ng, Vec3 dir) {
-  float scale = 1e-4f * fmaxf(1.0f, MaxComponent(Abs(p)));
+  float scale = 1e-4f * FMax(1.0f, MaxComponent(Abs(p)));
   return Dot(dir, ng) >= 0 ? p + ng * scale : p - ng * scale;
 }
 

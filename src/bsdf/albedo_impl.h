@@ -25,7 +25,7 @@ std::vector<Albedo> MeasureAlbedo(const Material& m, const std::vector<Vec3>& wo
     Vec3 w = wo_ptr[dir];
     Vec3 reflected, transmitted, delta;
     for (int64_t k = chunk * per_chunk; k < (chunk + 1) * per_chunk; ++k) {
-      float u[3] = {fminf((float(k) + rng.Uniform()) / float(total), 0.99999994f), rng.Uniform(), rng.Uniform()};
+      float u[3] = {FMin((float(k) + rng.Uniform()) / float(total), 0.99999994f), rng.Uniform(), rng.Uniform()};
       BsdfSample s = SampleBsdf(m, w, u[0], u[1], u[2]);
       if (!(s.pdf > 0)) continue;
       if (s.delta)

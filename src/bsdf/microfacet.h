@@ -30,7 +30,7 @@ SHEER_CPU_GPU inline float FresnelDielectric(float cos_theta_i, float eta) {
   }
   float sin2_t = (1 - cos_theta_i * cos_theta_i) / (eta * eta);
   if (sin2_t >= 1) return 1;
-  float cos_t = sqrtf(fmaxf(0.0f, 1 - sin2_t));
+  float cos_t = sqrtf(FMax(0.0f, 1 - sin2_t));
   float r_parallel = (eta * cos_theta_i - cos_t) / (eta * cos_theta_i + cos_t);
   float r_perpendicular = (cos_theta_i - eta * cos_t) / (cos_theta_i + eta * cos_t);
   return 0.5f * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
@@ -43,7 +43,7 @@ SHEER_CPU_GPU inline Vec3 Reflect(Vec3 w, Vec3 n) { return n * (2 * Dot(w, n)) -
 // (index behind the surface / index on w's side). Returns false on total internal reflection.
 SHEER_CPU_GPU inline bool Refract(Vec3 w, Vec3 n, float eta, Vec3* wt) {
   float cos_i = Dot(n, w);
-  float sin2_t = fmaxf(0.0f, 1 - cos_i * cos_i) / (eta * eta);
+  float sin2_t = FMax(0.0f, 1 - cos_i * cos_i) / (eta * eta);
   if (sin2_t >= 1) return false;
   float cos_t = sqrtf(1 - sin2_t);
   *wt = -w / eta + n * (cos_i / eta - cos_t);
@@ -62,7 +62,7 @@ SHEER_CPU_GPU inline float GgxD(Vec3 m, float alpha) {
 SHEER_CPU_GPU inline float SmithLambda(Vec3 w, float alpha) {
   float cos2 = w.z * w.z;
   if (cos2 <= 0) return kInfinity;
-  float tan2 = fmaxf(0.0f, 1 - cos2) / cos2;
+  float tan2 = FMax(0.0f, 1 - cos2) / cos2;
   return 0.5f * (sqrtf(1 + alpha * alpha * tan2) - 1);
 }
 
@@ -90,16 +90,16 @@ SHEER_CPU_GPU inline Vec3 SampleVisibleNormal(Vec3 wo, float alpha, float u1, fl
   float p1 = r * cosf(phi);
   float p2 = r * sinf(phi);
   float s = 0.5f * (1 + vh.z);
-  p2 = (1 - s) * sqrtf(fmaxf(0.0f, 1 - p1 * p1)) + s * p2;
-  Vec3 nh = t1 * p1 + t2 * p2 + vh * sqrtf(fmaxf(0.0f, 1 - p1 * p1 - p2 * p2));
-  return Normalize(Vec3(alpha * nh.x, alpha * nh.y, fmaxf(1e-6f, nh.z)));
+  p2 = (1 - s) * sqrtf(FMax(0.0f, 1 - p1 * p1)) + s * p2;
+  Vec3 nh = t1 * p1 + t2 * p2 + vh * sqrtf(FMax(0.0f, 1 - p1 * p1 - p2 * p2));
+  return Normalize(Vec3(alpha * nh.x, alpha * nh.y, FMax(1e-6f, nh.z)));
 }
 
 // Cosine-weighted direction on the upper hemisphere.
 SHEER_CPU_GPU inline Vec3 SampleCosineHemisphere(float u1, float u2) {
   float r = sqrtf(u1);
   float phi = 2 * kPi * u2;
-  return Vec3(r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1 - u1)));
+  return Vec3(r * cosf(phi), r * sinf(phi), sqrtf(FMax(0.0f, 1 - u1)));
 }
 
 }  // namespace sheer

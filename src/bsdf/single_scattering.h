@@ -33,7 +33,7 @@ SHEER_CPU_GPU inline float SsEtaNode(int k, int count = kSsEtaCount) {
 }
 // Position of eta on the eta axis, in [0, 1].
 SHEER_CPU_GPU inline float SsEtaCoordinate(float eta) {
-  return logf(fmaxf(eta - 1, 1e-6f) / (kSsEtaMin - 1)) / logf((kSsEtaMax - 1) / (kSsEtaMin - 1));
+  return logf(FMax(eta - 1, 1e-6f) / (kSsEtaMin - 1)) / logf((kSsEtaMax - 1) / (kSsEtaMin - 1));
 }
 
 }  // namespace sheer

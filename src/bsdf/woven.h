@@ -24,9 +24,9 @@ namespace detail {
 // One yarn family's open fraction: max(0, 1 - d sqrt(1 + s^2 slope^2)).
 SHEER_CPU_GPU inline float OpenFraction(float cover, float thickness_ratio, float along, float cos_theta) {
   if (cover <= 0) return 1;
-  float c = fmaxf(fabsf(cos_theta), 1e-7f);
+  float c = FMax(fabsf(cos_theta), 1e-7f);
   float slope = thickness_ratio * along / c;
-  return fmaxf(0.0f, 1 - cover * sqrtf(1 + slope * slope));
+  return FMax(0.0f, 1 - cover * sqrtf(1 + slope * slope));
 }
 }  // namespace detail
 
@@ -39,7 +39,7 @@ SHEER_CPU_GPU inline float Openness(const WovenParams& p, Vec3 w) {
 
 // Through-yarn transmittance Tb(w) = Tb0^(1/|w.z|) (L_p: light crossing a yarn unscattered).
 SHEER_CPU_GPU inline Vec3 ThroughYarn(const WovenParams& p, Vec3 w) {
-  float e = 1 / fmaxf(fabsf(w.z), 1e-7f);
+  float e = 1 / FMax(fabsf(w.z), 1e-7f);
   if (p.tb0.x == p.tb0.y && p.tb0.y == p.tb0.z) return Vec3(powf(p.tb0.x, e));
   return Vec3(powf(p.tb0.x, e), powf(p.tb0.y, e), powf(p.tb0.z, e));
 }
@@ -76,7 +76,7 @@ SHEER_CPU_GPU inline WovenOutgoing MakeWovenOutgoing(const Material& m, Vec3 wo)
   o.f0 = F0FromIor(o.eta);
   o.open_o = Vec3(1) - DeltaTransmission(m.woven, wo);
   o.lambda_o = SmithLambda(wo, o.alpha);
-  o.lost_o = fmaxf(0.0f, 1 - TabulatedSingleScattering(wo.z, r, o.eta));
+  o.lost_o = FMax(0.0f, 1 - TabulatedSingleScattering(wo.z, r, o.eta));
   o.body_norm = kPi * (1 - TabulatedAverageSingleScattering(r, o.eta));
   return o;
 }
@@ -98,8 +98,8 @@ SHEER_CPU_GPU inline float GlossyReflection(const Material& m, Vec3 wo, Vec3 wi)
 
 // The direction inside the yarn that leaves through the flat far side as wi (wi.z < 0).
 SHEER_CPU_GPU inline Vec3 InternalDirection(Vec3 wi, float eta) {
-  float sin2 = fmaxf(0.0f, 1 - wi.z * wi.z) / (eta * eta);
-  return Vec3(wi.x / eta, wi.y / eta, -sqrtf(fmaxf(0.0f, 1 - sin2)));
+  float sin2 = FMax(0.0f, 1 - wi.z * wi.z) / (eta * eta);
+  return Vec3(wi.x / eta, wi.y / eta, -sqrtf(FMax(0.0f, 1 - sin2)));
 }
 
 // Eq. (2) as a thin sheet: enter through the rough yarn surface (Walter et al. 2007), leave through
@@ -132,7 +132,7 @@ SHEER_CPU_GPU inline float RefractedTransmission(const Material& m, Vec3 wo, Vec
 SHEER_CPU_GPU inline float BodyScattering(const Material& m, const WovenOutgoing& o, Vec3 wi) {
   if (o.wo.z <= 0 || wi.z == 0) return 0;
   if (o.body_norm <= 1e-6f) return 0;
-  float lost_i = fmaxf(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), WovenRoughness(m), o.eta));
+  float lost_i = FMax(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), WovenRoughness(m), o.eta));
   float side = wi.z > 0 ? 1 - m.woven.t_ms : m.woven.t_ms;
   return o.lost_o * lost_i * side / o.body_norm;
 }
@@ -192,7 +192,7 @@ SHEER_CPU_GPU inline WovenLobeWeights WovenSamplingWeights(const Material& m, Ve
   w.delta = Average(td);
   w.reflection = Average(share) * e_r;
   w.transmission = Average(share * m.color) * e_t;
-  w.body = Average(share * m.color) * fmaxf(0.0f, 1 - e_ss);
+  w.body = Average(share * m.color) * FMax(0.0f, 1 - e_ss);
   float sum = w.delta + w.reflection + w.transmission + w.body;
   if (sum <= 0) return WovenLobeWeights{};
   w.delta /= sum;
