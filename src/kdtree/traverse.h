@@ -311,27 +311,55 @@ SHEER_CPU_GPU inline bool IntersectBruteForce(const TriangleView& tris, const Ra
   return true;
 }
 
+// Whether a prepared ray's segment (0, tmax) crosses a triangle where its transmittance is 0: then
+// Transmittance is Vec3(0) whatever else lies on the segment.
+template <class F>
+SHEER_CPU_GPU SHEER_INLINE bool CrossesOpaque(const WatertightRay& ray, const LeafTriangle& tri, float tmax,
+                                              F surface_transmittance) {
+  Hit hit;
+  if (!LineCrossesTriangle(ray, tri, &hit.t, &hit.u, &hit.v) || !(hit.t > 0) || !(hit.t < tmax)) return false;
+  hit.tri = tri.tri;
+  Vec3 f = surface_transmittance(hit);
+  return f.x == 0 && f.y == 0 && f.z == 0;
+}
+
 // Product of surface_transmittance(hit) over every surface the ray crosses in (0, tmax), each
 // surface once, in one front-to-back walk: each leaf's hits are taken in increasing t up to the
 // leaf's far end, and only beyond the last one taken (equal t: the first in the leaf), so a triangle duplicated in
 // several leaves, or an edge shared by two triangles, counts once. Vec3(0) at the first opaque surface.
-constexpr int kMaxTransmittanceSurfaces = 256;
+//
+// occluder, where given, is a shadow cache (Haines and Greenberg 1986): the leaf reference (position
+// in leaf_tris) of a triangle of transmittance 0 that stopped an earlier ray, or kNoTriangle. That
+// triangle is tested first; where the segment crosses it the answer is Vec3(0) without a walk, the
+// same answer the walk gives (it takes every crossing, opaque ones included, unless a crossing of
+// another triangle lies at exactly the same t; docs/kdtree.md, "Traversal"). Otherwise the walk
+// runs and, where a triangle of transmittance 0 stops it, *occluder names that triangle's reference.
 constexpr int kLeafCrossings = 4;
 
 template <class L, class F>
 SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmax,
-                                 F surface_transmittance) {
+                                 F surface_transmittance, uint32_t* occluder = nullptr) {
+  WatertightRay wray = MakeWatertightRay(ray);
+  if (occluder && *occluder != kNoTriangle && CrossesOpaque(wray, leaf_tris[*occluder], tmax, surface_transmittance))
+    return Vec3(0.0f);
   Vec3 tr(1.0f);
   float last_t = 0;
-  int surfaces = 0;
-  WatertightRay wray = MakeWatertightRay(ray);
   Mailbox missed;  // triangles no later leaf can count: the line misses them, or they lie behind last_t
+  // Multiplies in one crossing (from leaf reference ref); false once the product is 0
+  auto take = [&](const Hit& hit, uint32_t ref) {
+    Vec3 f = surface_transmittance(hit);
+    tr *= f;
+    last_t = hit.t;
+    if (occluder && f.x == 0 && f.y == 0 && f.z == 0) *occluder = ref;
+    return !(tr.x == 0 && tr.y == 0 && tr.z == 0);
+  };
   TraverseLeaves(tree, ray, 0.0f, tmax, [&](KdNode n, float, float t1) {
     uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     float leaf_end = t1 * (1 + kIntervalSlack);
     leaf_end = leaf_end < tmax ? leaf_end : tmax;
     // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found
     Hit crossing[kLeafCrossings];
+    uint32_t crossing_ref[kLeafCrossings];
     int crossings = 0;
     bool overflow = false;
     for (uint32_t k = first; k < last; ++k) {
@@ -349,30 +377,32 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
         break;
       }
       int j = crossings++;
-      for (; j > 0 && crossing[j - 1].t > hit.t; --j) crossing[j] = crossing[j - 1];
+      for (; j > 0 && crossing[j - 1].t > hit.t; --j) {
+        crossing[j] = crossing[j - 1];
+        crossing_ref[j] = crossing_ref[j - 1];
+      }
       crossing[j] = hit;
+      crossing_ref[j] = k;
     }
     if (!overflow) {
-      for (int j = 0; j < crossings; ++j) {
-        if (!(crossing[j].t > last_t)) continue;
-        tr *= surface_transmittance(crossing[j]);
-        last_t = crossing[j].t;
-        if ((tr.x == 0 && tr.y == 0 && tr.z == 0) || ++surfaces == kMaxTransmittanceSurfaces) return -1.0f;
-      }
+      for (int j = 0; j < crossings; ++j)
+        if (crossing[j].t > last_t && !take(crossing[j], crossing_ref[j])) return -1.0f;
       return tmax;
     }
     // Many crossings in one leaf: take them nearest first, one pass each
     for (;;) {
       Hit hit;
       hit.t = leaf_end;
+      uint32_t ref = kNoTriangle;
       for (uint32_t k = first; k < last; ++k) {
         const auto& tri = leaf_tris[k];
-        if (IntersectTriangle(wray, tri, last_t, &hit)) hit.tri = tri.tri;
+        if (IntersectTriangle(wray, tri, last_t, &hit)) {
+          hit.tri = tri.tri;
+          ref = k;
+        }
       }
       if (hit.tri == kNoTriangle) return tmax;
-      tr *= surface_transmittance(hit);
-      last_t = hit.t;
-      if ((tr.x == 0 && tr.y == 0 && tr.z == 0) || ++surfaces == kMaxTransmittanceSurfaces) return -1.0f;
+      if (!take(hit, ref)) return -1.0f;
     }
   });
   return tr.x == 0 && tr.y == 0 && tr.z == 0 ? Vec3(0.0f) : tr;
@@ -380,8 +410,8 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
 
 template <class F>
 SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tris, const Ray& ray, float tmax,
-                                 F surface_transmittance) {
-  return Transmittance(tree, IndexedLeafTriangles{tree.indices, tris}, ray, tmax, surface_transmittance);
+                                 F surface_transmittance, uint32_t* occluder = nullptr) {
+  return Transmittance(tree, IndexedLeafTriangles{tree.indices, tris}, ray, tmax, surface_transmittance, occluder);
 }
 
 // Gathers the triangles of every leaf into leaf order (out holds index_count entries).

@@ -57,10 +57,24 @@ struct ShadowSurfaces {
   }
 };
 
+// The shadow cache of a run of neighbouring shading points: per light (up to kShadowCacheLights),
+// the leaf reference of the opaque triangle that stopped that light's last shadow ray, or
+// kNoTriangle (Transmittance's occluder). Lights beyond the bound go without.
+constexpr uint32_t kShadowCacheLights = 4;
+
+struct ShadowCache {
+  uint32_t occluder[kShadowCacheLights];
+  SHEER_CPU_GPU ShadowCache() {
+    for (uint32_t k = 0; k < kShadowCacheLights; ++k) occluder[k] = kNoTriangle;
+  }
+  SHEER_CPU_GPU uint32_t* Of(uint32_t light) { return light < kShadowCacheLights ? &occluder[light] : nullptr; }
+};
+
 // Whitted local illumination of one hit seen along d: emission, ambient, and every point light
-// through the transmittance of the surfaces between (coloured, partial shadows).
+// through the transmittance of the surfaces between (coloured, partial shadows). cache, where
+// given, carries each light's last occluder from one shading point to the next.
 SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
-                                   const GatheredLeafTriangles& leaf_tris, Vec3 d, const Hit& hit) {
+                                   const GatheredLeafTriangles& leaf_tris, Vec3 d, const Hit& hit, ShadowCache* cache) {
   SurfacePoint sp = MakeSurfacePoint(tris, hit);
   const Material& m = scene.materials[sp.material];
   Vec3 wo = sp.frame.ToLocal(-d);
@@ -77,7 +91,7 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
     if (!(MaxComponent(f) > 0)) continue;
     Vec3 o = OffsetRayOrigin(sp.p, sp.ng, wi_world);
     Vec3 tr = Transmittance(tree, leaf_tris, Ray{o, wi_world}, Length(light.position - o),
-                            ShadowSurfaces{tris, scene.materials, wi_world});
+                            ShadowSurfaces{tris, scene.materials, wi_world}, cache ? cache->Of(k) : nullptr);
     L += f * fabsf(wi.z) * light.intensity * tr / dist2;
   }
   return L;
@@ -216,18 +230,30 @@ void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t b
   });
 }
 
+// Rays one ShadeHits iteration shades in order, carrying one ShadowCache: a block of neighbouring
+// rays on the CPU, whose workers each take many blocks; one ray on CUDA, where a thread per block
+// would leave most of the GPU idle (so no cache there: each thread's cache starts empty).
+template <class B>
+constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kScatterBlock : 1;
+
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
 void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
-               const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* direction, const Vec3* weight,
-               const Hit* hit, Vec3* radiance) {
+               const GatheredLeafTriangles& leaf_tris, bool shadow_cache, uint32_t count, const Vec3* direction,
+               const Vec3* weight, const Hit* hit, Vec3* radiance) {
   RayScatter scatter = MakeRayScatter(count);
-  ParallelFor<B>("tracer.shade", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t r = scatter(i);
-    if (r == count) return;
-    Vec3 L = hit[r].tri == kNoTriangle ? Sky(scene, direction[r])
-                                       : ShadeHit(scene, tree, tris, leaf_tris, direction[r], hit[r]);
-    radiance[r] = weight[r] * L;
+  constexpr uint32_t run = kShadeRun<B>;
+  static_assert(kScatterBlock % run == 0, "a run stays within one block of neighbouring rays");
+  ParallelFor<B>("tracer.shade", scatter.Size() / run, [=] SHEER_CPU_GPU(int64_t i) {
+    ShadowCache cache;
+    for (int64_t s = i * run; s < (i + 1) * run; ++s) {
+      uint32_t r = scatter(s);
+      if (r == count) return;
+      Vec3 L = hit[r].tri == kNoTriangle
+                   ? Sky(scene, direction[r])
+                   : ShadeHit(scene, tree, tris, leaf_tris, direction[r], hit[r], shadow_cache ? &cache : nullptr);
+      radiance[r] = weight[r] * L;
+    }
   });
 }
 
@@ -373,7 +399,8 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   auto t1 = Clock::now();
 
   // Shade every hit of every level
-  ShadeHits<B>(scene, tree, tris, leaf_tris, total, Data(direction_), Data(weight_), Data(hit_), Data(radiance_));
+  ShadeHits<B>(scene, tree, tris, leaf_tris, settings.shadow_cache, total, Data(direction_), Data(weight_), Data(hit_),
+               Data(radiance_));
   auto t2 = Clock::now();
 
   // Sum the levels into the pixels: level 0 has one ray per pixel, in pixel order

@@ -107,6 +107,22 @@ TEST(FrameLoop, TilesDoNotChangeTheImage) {
   for (size_t i = 0; i < whole.pixels.size(); ++i) ASSERT_EQ(whole.pixels[i], tiled.pixels[i]) << "pixel " << i;
 }
 
+TEST(FrameLoop, ShadowCacheDoesNotChangeTheImage) {
+  // Shadow rays that test the last opaque occluder first give the walk's answer, bit for bit
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  scene.render.width = 96;
+  scene.render.height = 96;
+  FrameLoop<CpuBackend> loop;
+  loop.Init(scene, scene.render);
+  loop.Step(1.0f / 30);
+  Image cached, walked;
+  loop.Render(scene.camera, &cached);
+  loop.settings.shadow_cache = false;
+  loop.Render(scene.camera, &walked);
+  ASSERT_EQ(cached.pixels.size(), walked.pixels.size());
+  for (size_t i = 0; i < cached.pixels.size(); ++i) ASSERT_EQ(cached.pixels[i], walked.pixels[i]) << "pixel " << i;
+}
+
 }  // namespace
 }  // namespace sheer
 
