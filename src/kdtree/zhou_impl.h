@@ -96,9 +96,10 @@ SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
 }
 SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
 
-// Binned SAH of a large node along its split axis: the triangles below and above each of
-// kLargeBins - 1 planes evenly spaced over the tight box; the middle plane is the spatial median.
-constexpr int kLargeBins = 16;
+// Binned SAH of a large node over the three axes: the triangles below and above each of
+// kLargeBins - 1 planes evenly spaced over each axis of the tight box; the middle plane is the
+// spatial median.
+constexpr int kLargeBins = 32;
 constexpr int kLargePlanes = kLargeBins - 1;
 constexpr int kMedianPlane = kLargeBins / 2 - 1;
 
@@ -107,17 +108,27 @@ SHEER_CPU_GPU inline float BinPlane(const Aabb& tight, int axis, int q) {
   return tight.lo[axis] + (tight.hi[axis] - tight.lo[axis]) * (float(q + 1) / float(kLargeBins));
 }
 
+// The number of a large node's planes below x (or, with or_equal, at or below x), as the split
+// classifies: the plane nearest x, found from x's offset f in bin widths above the tight box's low
+// face, decides (its neighbours are half a bin away or more, far beyond the rounding of f), so a
+// box ending on a plane, as a grid's do, counts on its side. `planes` holds the kLargePlanes
+// planes between the sentinels -inf and +inf.
+SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float f, float x, bool or_equal) {
+  float g = f + 0.5f;
+  int n = !(g > 0) ? 0 : g < float(kLargeBins) ? int(g) : kLargeBins;
+  float p = planes[n];
+  return n - 1 + int(p < x || (or_equal && p == x));
+}
+
 struct BinCounts {
-  uint32_t below[kLargePlanes], above[kLargePlanes];
-};
-struct BinCountsPlus {
-  SHEER_CPU_GPU BinCounts operator()(const BinCounts& a, const BinCounts& b) const {
-    BinCounts c;
-    for (int q = 0; q < kLargePlanes; ++q) {
-      c.below[q] = a.below[q] + b.below[q];
-      c.above[q] = a.above[q] + b.above[q];
-    }
-    return c;
+  uint32_t below[3][kLargePlanes], above[3][kLargePlanes];
+
+  SHEER_CPU_GPU void Add(const BinCounts& o) {
+    for (int a = 0; a < 3; ++a)
+      for (int q = 0; q < kLargePlanes; ++q) {
+        below[a][q] += o.below[a][q];
+        above[a][q] += o.above[a][q];
+      }
   }
 };
 
@@ -171,15 +182,6 @@ SHEER_CPU_GPU inline int FirstAbove(const float* v, int k, int end, float x, boo
     else
       k = mid + 1;
   }
-  return k;
-}
-
-// Number of the large-stage planes below x (or at most x): x's bin, corrected against the planes.
-SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float lo, float bin_scale, float x, bool or_equal) {
-  float f = (x - lo) * bin_scale;
-  int k = !(f > 0) ? 0 : f >= float(kLargePlanes) ? kLargePlanes : int(f);
-  while (k > 0 && !(planes[k - 1] < x || (or_equal && planes[k - 1] == x))) --k;
-  while (k < kLargePlanes && (planes[k] < x || (or_equal && planes[k] == x))) ++k;
   return k;
 }
 
@@ -336,7 +338,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   z.act_tight.resize(nodes);
   Aabb* act_tight = Data(z.act_tight);
 
-  // Split each node: empty-space cut where one side is more than Ce empty, else the longest axis
+  // Split each node: empty-space cut where one side is more than Ce empty, else the binned SAH below
   z.act_axis.resize(nodes);
   z.act_cut.resize(nodes);
   z.act_split.resize(nodes);
@@ -383,61 +385,75 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     bn_child[id] = child_base + 2 * uint32_t(i);
   });
 
-  // Nodes without an empty-space cut: the binned SAH plane of the longest axis (ties: the median)
+  // Nodes without an empty-space cut: the binned SAH plane over the three axes (ties: the
+  // longest axis, the median)
   ParallelFor<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
-    BinCounts counts;
-    for (int q = 0; q < kLargePlanes; ++q) counts.below[q] = counts.above[q] = 0;
-    if (act_cut[i] == 0) {
-      int axis = int(act_axis[i]);
-      Aabb tight = Intersection(act_tight[i], act_cell[i]);
-      float planes[kLargePlanes];
-      for (int q = 0; q < kLargePlanes; ++q) planes[q] = BinPlane(tight, axis, q);
-      // Per reference, the first plane it is below of and the first it is not above of (from its
-      // bin, corrected against the planes), then prefix sums over those counts
-      uint32_t first_below[kLargeBins] = {}, first_not_above[kLargeBins] = {};
-      float bin_scale = float(kLargeBins) / (tight.hi[axis] - tight.lo[axis]);
-      uint32_t begin, end;
-      ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
-      for (uint32_t k = begin; k < end; ++k) {
-        float lo = ref_box[k].lo[axis], hi = ref_box[k].hi[axis];
-        ++first_below[PlanesBelow(planes, tight.lo[axis], bin_scale, lo, lo != hi)];
-        ++first_not_above[PlanesBelow(planes, tight.lo[axis], bin_scale, hi, false)];
-      }
-      uint32_t below = 0, above = end - begin;
-      for (int q = 0; q < kLargePlanes; ++q) {
-        below += first_below[q];
-        above -= first_not_above[q];
-        counts.below[q] = below;
-        counts.above[q] = above;
+    if (act_cut[i] != 0) return;
+    Aabb tight = Intersection(act_tight[i], act_cell[i]);
+    // Per reference and axis, the first plane it is below of and the first it is not above of,
+    // then prefix sums over those counts
+    uint32_t first_below[3][kLargeBins] = {}, first_not_above[3][kLargeBins] = {};
+    float planes[3][kLargeBins + 1], bin_scale[3];
+    for (int a = 0; a < 3; ++a) {
+      planes[a][0] = -kInfinity;
+      for (int q = 0; q < kLargePlanes; ++q) planes[a][q + 1] = BinPlane(tight, a, q);
+      planes[a][kLargeBins] = kInfinity;
+      bin_scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
+    }
+    uint32_t begin, end;
+    ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
+    for (uint32_t k = begin; k < end; ++k) {
+      Aabb b = ref_box[k];
+      for (int a = 0; a < 3; ++a) {
+        float lo = b.lo[a], hi = b.hi[a];
+        ++first_below[a][PlanesBelow(planes[a], (lo - tight.lo[a]) * bin_scale[a], lo, lo != hi)];
+        ++first_not_above[a][PlanesBelow(planes[a], (hi - tight.lo[a]) * bin_scale[a], hi, false)];
       }
     }
-    chunk_bins[c] = counts;
+    BinCounts& counts = chunk_bins[c];
+    for (int a = 0; a < 3; ++a) {
+      uint32_t below = 0, above = end - begin;
+      for (int q = 0; q < kLargePlanes; ++q) {
+        below += first_below[a][q];
+        above -= first_not_above[a][q];
+        counts.below[a][q] = below;
+        counts.above[a][q] = above;
+      }
+    }
   });
   ParallelFor<B>("kdtree.large.sah", nodes, [=] SHEER_CPU_GPU(int64_t i) {
+    int axis = int(act_axis[i]);
     float split = act_split[i];
     if (act_cut[i] == 0) {
       Aabb cell = act_cell[i];
       Aabb tight = Intersection(act_tight[i], cell);
-      int axis = int(act_axis[i]);
       Vec3 ext = cell.Extent();
-      int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
-      float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
       BinCounts c = chunk_bins[chunk_first[i]];
-      for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c = BinCountsPlus()(c, chunk_bins[k]);
+      for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c.Add(chunk_bins[k]);
+      int longest = axis;
       float best = 0;
-      for (int k = 0; k < kLargePlanes; ++k) {
-        int q = (kMedianPlane + k) % kLargePlanes;
-        float s = BinPlane(tight, axis, q);
-        float cost = float(c.below[q]) * (face + perimeter * (s - cell.lo[axis])) +
-                     float(c.above[q]) * (face + perimeter * (cell.hi[axis] - s));
-        if (k == 0 || cost < best) {
-          best = cost;
-          split = s;
+      for (int x = 0; x < 3; ++x) {
+        int a = (longest + x) % 3;
+        if (x > 0 && !(tight.hi[a] > tight.lo[a])) continue;
+        int u = a == 2 ? 0 : a + 1, v = 3 - a - u;
+        float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+        for (int k = 0; k < kLargePlanes; ++k) {
+          int q = (kMedianPlane + k) % kLargePlanes;
+          float s = BinPlane(tight, a, q);
+          float cost = float(c.below[a][q]) * (face + perimeter * (s - cell.lo[a])) +
+                       float(c.above[a][q]) * (face + perimeter * (cell.hi[a] - s));
+          if ((x == 0 && k == 0) || cost < best) {
+            best = cost;
+            axis = a;
+            split = s;
+          }
         }
       }
     }
+    act_axis[i] = uint32_t(axis);
     act_split[i] = split;
+    bn_kind[act_id[i]] = uint32_t(axis);
     bn_split[act_id[i]] = split;
   });
 

@@ -220,32 +220,40 @@ double TraversalCostPerRay(const KdTree<CpuBackend>& tree, const TriangleView& t
 }
 
 // The Zhou tree against the reference SAH tree: SAH cost within 1.10x and traversal cost within
-// 1.15x on the synthetic scenes and the models (printed for the report; the default scene is
-// checked through `sheer kdtree` in cmd_kdtree_test.cpp).
+// 1.15x on the synthetic scenes and every model, for the trees the frame loop builds and for
+// perfect splits (printed for the report; the default scene is checked through `sheer kdtree` in
+// cmd_kdtree_test.cpp).
 TEST(KdTree, ZhouSahCostIsCloseToTheReference) {
   std::vector<std::pair<std::string, Triangles>> scenes;
   for (const std::string& name : SyntheticSceneNames()) scenes.push_back({name, SyntheticScene(name)});
-  for (const char* name :
-       {"cornell-box/CornellBox-Original.obj", "cornell-box/CornellBox-Sphere.obj", "cornell-box/CornellBox-Glossy.obj",
-        "cornell-box/CornellBox-Glossy-Floor.obj", "cornell-box/CornellBox-Mirror.obj",
-        "cornell-box/CornellBox-Water.obj", "cornell-box/CornellBox-Empty-CO.obj",
-        "cornell-box/CornellBox-Empty-RG.obj", "cornell-box/CornellBox-Empty-Squashed.obj",
-        "cornell-box/CornellBox-Empty-White.obj", "cornell-box/water.obj", "holodeck/holodeck.obj"}) {
+  for (const char* name : {"cornell-box/CornellBox-Original.obj", "cornell-box/CornellBox-Sphere.obj",
+                           "cornell-box/CornellBox-Glossy.obj", "cornell-box/CornellBox-Glossy-Floor.obj",
+                           "cornell-box/CornellBox-Mirror.obj", "cornell-box/CornellBox-Water.obj",
+                           "cornell-box/CornellBox-Empty-CO.obj", "cornell-box/CornellBox-Empty-RG.obj",
+                           "cornell-box/CornellBox-Empty-Squashed.obj", "cornell-box/CornellBox-Empty-White.obj",
+                           "cornell-box/water.obj", "holodeck/holodeck.obj", "bunny/stanford-bunny.obj"}) {
     std::string path = ModelPath(name);
     if (!path.empty()) scenes.push_back({name, LoadScene(path).triangles});
   }
   for (auto& [name, t] : scenes) {
     TestMesh mesh(t);
-    Built b = BuildBoth(mesh, true, true);
-    double ratio = b.zhou.stats.sah_cost / b.reference.stats.sah_cost;
+    KdTree<CpuBackend> reference;
+    BuildReferenceKdTree(mesh.View(), &reference);
     std::vector<Ray> rays = TestRays(t, 2000, 1000, 14);
-    double zhou_cost = TraversalCostPerRay(b.zhou, mesh.View(), rays);
-    double reference_cost = TraversalCostPerRay(b.reference, mesh.View(), rays);
-    std::printf("[ sah      ] %-42s sah %.2f / %.2f = %.3f, per ray %.2f / %.2f = %.3f\n", name.c_str(),
-                b.zhou.stats.sah_cost, b.reference.stats.sah_cost, ratio, zhou_cost, reference_cost,
-                zhou_cost / reference_cost);
-    EXPECT_LT(ratio, 1.10) << name;
-    EXPECT_LT(zhou_cost, 1.15 * reference_cost) << name;
+    double reference_cost = TraversalCostPerRay(reference, mesh.View(), rays);
+    for (bool perfect_splits : {false, true}) {
+      KdTree<CpuBackend> zhou;
+      ZhouBuilder<CpuBackend> builder;
+      builder.perfect_splits = perfect_splits;
+      builder.Build(mesh.View(), &zhou);
+      double ratio = zhou.stats.sah_cost / reference.stats.sah_cost;
+      double zhou_cost = TraversalCostPerRay(zhou, mesh.View(), rays);
+      std::printf("[ sah      ] %-42s %-8s sah %.2f / %.2f = %.3f, per ray %.2f / %.2f = %.3f\n", name.c_str(),
+                  perfect_splits ? "perfect" : "frame", zhou.stats.sah_cost, reference.stats.sah_cost, ratio, zhou_cost,
+                  reference_cost, zhou_cost / reference_cost);
+      EXPECT_LT(ratio, 1.10) << name << (perfect_splits ? ", perfect splits" : "");
+      EXPECT_LT(zhou_cost, 1.15 * reference_cost) << name << (perfect_splits ? ", perfect splits" : "");
+    }
   }
 }
 
