@@ -104,9 +104,10 @@ struct KdTree {
 template <class B>
 struct ZhouBuffers;
 
-// Zhou, Hou, Wang, Guo 2008: breadth-first large-node stage (median splits, empty-space cutting,
-// clipped duplicates), small-node stage (exact SAH over 64-bit masks), preorder output.
-// Keeps its work buffers between frames.
+// Zhou, Hou, Wang, Guo 2008: breadth-first large-node stage (empty-space cutting, else a binned
+// SAH plane over three axes where the paper takes the spatial median; clipped duplicates),
+// small-node stage (exact SAH over 64-bit masks), preorder output. Keeps its work buffers between
+// frames.
 template <class B>
 class ZhouBuilder {
  public:
