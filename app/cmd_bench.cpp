@@ -98,14 +98,18 @@ int RunBench(const BenchOptions& o) {
   renderer->SetResolution(o.width, o.height);
   renderer->SetTraceDepth(o.depth);
   std::unique_ptr<EmbreePeer> embree;
-  if (peer) embree = std::make_unique<EmbreePeer>();
+  if (peer) {
+    embree = std::make_unique<EmbreePeer>();
+    // The peer traces the rays of the frame's last tile: one tile holds every ray of the frame
+    renderer->SetTilePixels(uint32_t(o.width) * uint32_t(o.height));
+  }
 
   const float dt = 1.0f / scene.animation.fps;
   Image image;
   std::vector<double> cloth, refresh, build, trace, shade, resolve, total, embree_build, embree_single, embree_packet,
       ours_trace_batches;
   for (std::vector<double>* v : {&cloth, &refresh, &build, &trace, &shade, &resolve, &total}) v->reserve(o.frames);
-  uint64_t rays = 0;
+  uint64_t rays = 0, peer_rays = 0;
   double resident_warm = 0;
   for (int frame = 0; frame < o.warmup + o.frames; ++frame) {
     auto start = std::chrono::steady_clock::now();
@@ -139,7 +143,9 @@ int RunBench(const BenchOptions& o) {
       embree_build.push_back(embree->Build(tris.p0, tris.p1, tris.p2));
       std::vector<RayBatch> batches = renderer->CapturedRays();
       double single = 0, packet = 0, ours = 0;
+      peer_rays = 0;
       for (const RayBatch& batch : batches) {
+        peer_rays += batch.size();
         HitDistances theirs, mine;
         single += embree->TraceSingle(batch, &theirs);
         packet += embree->TracePackets(batch, &theirs);
@@ -193,6 +199,7 @@ int RunBench(const BenchOptions& o) {
     }
     if (peer) {
       j["peer"]["name"] = "embree";
+      j["peer"]["rays_per_frame"] = peer_rays;
       j["peer"]["build_ms"] = eb.median;
       j["peer"]["trace_single_ms"] = es.median;
       j["peer"]["trace_packet_ms"] = ep.median;
@@ -211,7 +218,7 @@ int RunBench(const BenchOptions& o) {
   for (const Row& r : rows) std::printf("%-10s %10.3f %10.3f %10.3f\n", r.name, r.s.median, r.s.p10, r.s.p90);
   std::printf("%.1f fps, %llu rays per frame, %.1f Mrays/s\n", fps, (unsigned long long)rays, mrays);
   if (peer) {
-    std::printf("peer embree (same triangles, same rays, same threads):\n");
+    std::printf("peer embree (same triangles, the same %llu rays, same threads):\n", (unsigned long long)peer_rays);
     std::printf("  build      ours %8.3f ms   embree %8.3f ms   ratio %.2f\n", rows[2].s.median, eb.median,
                 eb.median > 0 ? rows[2].s.median / eb.median : 0);
     std::printf("  trace      ours %8.3f ms   embree single %8.3f ms (ratio %.2f)   packets %8.3f ms (ratio %.2f)\n",

@@ -107,6 +107,7 @@ class RendererOn final : public Renderer {
   }
   void SetTraceDepth(int depth) override { loop_.settings.trace_depth = depth; }
   void SetExposure(float exposure) override { loop_.settings.exposure = exposure; }
+  void SetTilePixels(uint32_t pixels) override { loop_.settings.tile_pixels = pixels; }
   void SetWindSpeed(float speed) override {
     if (loop_.HasCurtain()) loop_.Cloth().SetWindSpeed(speed);
   }

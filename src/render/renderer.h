@@ -37,6 +37,8 @@ class Renderer {
   virtual void SetResolution(int width, int height) = 0;
   virtual void SetTraceDepth(int depth) = 0;
   virtual void SetExposure(float exposure) = 0;
+  // Pixels traced together (the queues' memory); the image does not depend on it.
+  virtual void SetTilePixels(uint32_t pixels) = 0;
   // Live edits that reach the next Step or Render without restarting the cloth: the mean wind
   // speed (m/s; nothing without a curtain) and one of the scene's materials.
   virtual void SetWindSpeed(float speed) = 0;
