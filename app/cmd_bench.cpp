@@ -141,16 +141,18 @@ int RunBench(const BenchOptions& o) {
     if (peer) {
       Triangles tris = renderer->CopyTriangles();
       embree_build.push_back(embree->Build(tris.p0, tris.p1, tris.p2));
-      std::vector<RayBatch> batches = renderer->CapturedRays();
-      double single = 0, packet = 0, ours = 0;
-      peer_rays = 0;
-      for (const RayBatch& batch : batches) {
-        peer_rays += batch.size();
-        HitDistances theirs, mine;
-        single += embree->TraceSingle(batch, &theirs);
-        packet += embree->TracePackets(batch, &theirs);
-        ours += renderer->TraceBatch(batch, &mine);
+      // Every level of the frame as one batch: the leaf triangles are gathered once, as in a frame
+      RayBatch frame_rays;
+      for (const RayBatch& level : renderer->CapturedRays()) {
+        frame_rays.origin.insert(frame_rays.origin.end(), level.origin.begin(), level.origin.end());
+        frame_rays.direction.insert(frame_rays.direction.end(), level.direction.begin(), level.direction.end());
+        frame_rays.tmax.insert(frame_rays.tmax.end(), level.tmax.begin(), level.tmax.end());
       }
+      peer_rays = frame_rays.size();
+      HitDistances theirs, mine;
+      double single = embree->TraceSingle(frame_rays, &theirs);
+      double packet = embree->TracePackets(frame_rays, &theirs);
+      double ours = renderer->TraceBatch(frame_rays, &mine);
       embree_single.push_back(single);
       embree_packet.push_back(packet);
       ours_trace_batches.push_back(ours);
