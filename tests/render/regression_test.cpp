@@ -90,37 +90,39 @@ TEST(Regression, CornellBoxWithMirrors) {
 namespace sheer {
 namespace {
 
-TEST(FrameLoop, TilesDoNotChangeTheImage) {
-  // The queues hold a tile of pixels at a time; any tile size gives the same picture.
+// The default scene's first frame at width x height, rendered before and after change(&settings);
+// the two images must be equal pixel for pixel. Returns the rays of the first render.
+template <class F>
+uint64_t ExpectSettingKeepsTheImage(int width, int height, F change) {
   Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
-  scene.render.width = 40;
-  scene.render.height = 30;
+  scene.render.width = width;
+  scene.render.height = height;
   FrameLoop<CpuBackend> loop;
   loop.Init(scene, scene.render);
   loop.Step(1.0f / 30);
-  Image whole, tiled;
-  loop.Render(scene.camera, &whole);
-  EXPECT_GT(loop.timings.rays, uint64_t(40 * 30)) << "the scene's glass, mirror and curtain spawn secondary rays";
-  loop.settings.tile_pixels = 97;
-  loop.Render(scene.camera, &tiled);
-  ASSERT_EQ(whole.pixels.size(), tiled.pixels.size());
-  for (size_t i = 0; i < whole.pixels.size(); ++i) ASSERT_EQ(whole.pixels[i], tiled.pixels[i]) << "pixel " << i;
+  Image before, after;
+  loop.Render(scene.camera, &before);
+  uint64_t rays = loop.timings.rays;
+  change(&loop.settings);
+  loop.Render(scene.camera, &after);
+  EXPECT_EQ(before.pixels.size(), after.pixels.size());
+  for (size_t i = 0; i < before.pixels.size() && i < after.pixels.size(); ++i)
+    if (!(before.pixels[i] == after.pixels[i])) {
+      ADD_FAILURE() << "pixel " << i << " differs";
+      break;
+    }
+  return rays;
+}
+
+TEST(FrameLoop, TilesDoNotChangeTheImage) {
+  // The queues hold a tile of pixels at a time; any tile size gives the same picture.
+  uint64_t rays = ExpectSettingKeepsTheImage(40, 30, [](TracerSettings* s) { s->tile_pixels = 97; });
+  EXPECT_GT(rays, uint64_t(40 * 30)) << "the scene's glass, mirror and curtain spawn secondary rays";
 }
 
 TEST(FrameLoop, ShadowCacheDoesNotChangeTheImage) {
   // Shadow rays that test the last opaque occluder first give the walk's answer, bit for bit
-  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
-  scene.render.width = 96;
-  scene.render.height = 96;
-  FrameLoop<CpuBackend> loop;
-  loop.Init(scene, scene.render);
-  loop.Step(1.0f / 30);
-  Image cached, walked;
-  loop.Render(scene.camera, &cached);
-  loop.settings.shadow_cache = false;
-  loop.Render(scene.camera, &walked);
-  ASSERT_EQ(cached.pixels.size(), walked.pixels.size());
-  for (size_t i = 0; i < cached.pixels.size(); ++i) ASSERT_EQ(cached.pixels[i], walked.pixels[i]) << "pixel " << i;
+  ExpectSettingKeepsTheImage(96, 96, [](TracerSettings* s) { s->shadow_cache = false; });
 }
 
 }  // namespace
