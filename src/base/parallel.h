@@ -42,7 +42,14 @@ template <class B, class F>
 void ParallelFor(const char* description, int64_t n, F f) {
   (void)description;
   if (n <= 0) return;
-  thrust::for_each_n(B::Policy(), thrust::counting_iterator<int64_t>(0), n, f);
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    // Work items differ in cost (a ray through glass, a small root of a dense cloth), so chunks
+    // go to whichever thread is free, large ones first; a single item needs no team.
+#pragma omp parallel for schedule(guided) if (n > 1)
+    for (int64_t i = 0; i < n; ++i) f(i);
+  } else {
+    thrust::for_each_n(B::Policy(), thrust::counting_iterator<int64_t>(0), n, f);
+  }
 }
 
 // Sets the number of CPU worker threads (0: all cores). Returns the count now in use.
