@@ -80,6 +80,14 @@ struct ChildCountsPlus {
   }
 };
 
+// The bad splits of a node's children: a split (not an empty-space cut) whose larger child has all
+// the parent's references is bad.
+SHEER_CPU_GPU inline uint32_t ChildBadSplits(uint32_t parent_bad, uint32_t cut, uint32_t parent, uint32_t below,
+                                             uint32_t above) {
+  uint32_t larger = below > above ? below : above;
+  return parent_bad + (cut == 0 && larger >= parent ? 1u : 0u);
+}
+
 // Child cell of a split node (side 0: below the plane).
 SHEER_CPU_GPU inline Aabb ChildCell(Aabb cell, int axis, float split, int side) {
   if (side == 0)
@@ -144,8 +152,9 @@ SHEER_CPU_GPU inline void ChunkRange(const uint32_t* act_first, const uint32_t* 
   *begin = act_first[i] + (c - chunk_first[i]) * kBinChunk;
   *end = *begin + kBinChunk < act_first[i + 1] ? *begin + kBinChunk : act_first[i + 1];
 }
-// The place of a reference on a side of the plane it is not on.
-constexpr uint32_t kNoPlace = 0xffffffffu;
+// Where the classification sends a reference: below the plane, above it, and whether it was clipped
+// (then its boxes on each side are its own, else it keeps its box).
+constexpr uint8_t kSideBelow = 1, kSideAbove = 2, kSideClipped = 4;
 
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
 // its sorted candidates: at a candidate its own masks; between two, the lower one's started and
@@ -231,10 +240,11 @@ struct ZhouBuffers {
   template <class T>
   using Vector = typename B::template Vector<T>;
   // Triangle references of the active level (double-buffered by level parity)
-  Vector<uint32_t> ref_tri[2], ref_node[2];
+  Vector<uint32_t> ref_tri[2];
   Vector<Aabb> ref_box[2];
   Vector<Aabb> box_below, box_above;
-  Vector<uint32_t> place_below, place_above, chunk_below, chunk_above;
+  Vector<uint8_t> ref_side;
+  Vector<uint32_t> chunk_below, chunk_above;
   // Active large nodes of the level
   Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
   Vector<Aabb> act_cell[2];
@@ -275,14 +285,11 @@ template <class B>
 Aabb InitStage(const TriangleView& tris, ZhouBuffers<B>& z) {
   uint32_t n = tris.count;
   z.ref_tri[0].resize(n);
-  z.ref_node[0].resize(n);
   z.ref_box[0].resize(n);
   uint32_t* ref_tri = Data(z.ref_tri[0]);
-  uint32_t* ref_node = Data(z.ref_node[0]);
   Aabb* ref_box = Data(z.ref_box[0]);
   ParallelFor<B>("kdtree.init", n, [=] SHEER_CPU_GPU(int64_t i) {
     ref_tri[i] = uint32_t(i);
-    ref_node[i] = 0;
     ref_box[i] = tris.Bounds(uint32_t(i));
   });
   return thrust::reduce(B::Policy(), ref_box, ref_box + n, Aabb(), AabbUnion());
@@ -294,7 +301,6 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
                         uint32_t child_base, uint32_t* next_refs) {
   int nxt = cur ^ 1;
   const uint32_t* ref_tri = Data(z.ref_tri[cur]);
-  const uint32_t* ref_node = Data(z.ref_node[cur]);
   const Aabb* ref_box = Data(z.ref_box[cur]);
   const uint32_t* act_id = Data(z.act_id[cur]);
   const uint32_t* act_first = Data(z.act_first[cur]);
@@ -457,27 +463,19 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     bn_split[act_id[i]] = split;
   });
 
-  // Classify references, a chunk at a time in order: each reference's place among its chunk's
-  // references on each side (kNoPlace: not on that side); straddling triangles are clipped to each
-  // child cell (only they get boxes of their own on each side). A scan of the chunks' counts places the chunks within
-  // their nodes' children
-  z.place_below.resize(refs);
-  z.place_above.resize(refs);
+  // Classify references, a chunk at a time: each reference's sides (kSide*); straddling triangles
+  // are clipped to each child cell (only they get boxes of their own on each side)
+  z.ref_side.resize(refs);
   z.box_below.resize(refs);
   z.box_above.resize(refs);
-  z.chunk_below.resize(chunks + 1);
-  z.chunk_above.resize(chunks + 1);
-  uint32_t* place_below = Data(z.place_below);
-  uint32_t* place_above = Data(z.place_above);
+  z.chunk_below.resize(chunks);
+  z.chunk_above.resize(chunks);
+  uint8_t* ref_side = Data(z.ref_side);
   Aabb* box_below = Data(z.box_below);
   Aabb* box_above = Data(z.box_above);
   uint32_t* chunk_below = Data(z.chunk_below);
   uint32_t* chunk_above = Data(z.chunk_above);
-  ParallelFor<B>("kdtree.large.classify", chunks + 1, [=] SHEER_CPU_GPU(int64_t c) {
-    if (c == chunks) {
-      chunk_below[c] = chunk_above[c] = 0;
-      return;
-    }
+  ParallelFor<B>("kdtree.large.classify", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
     int axis = int(act_axis[i]);
     float split = act_split[i];
@@ -489,51 +487,58 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       Aabb b = ref_box[k];
       bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
       bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
+      uint8_t side = 0;
       if (below && above) {
         uint32_t t = ref_tri[k];
         SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, box_below + k, box_above + k);
         below = !box_below[k].Empty();
         above = !box_above[k].Empty();
+        side = kSideClipped;
       }
-      place_below[k] = below ? n_below++ : kNoPlace;
-      place_above[k] = above ? n_above++ : kNoPlace;
+      ref_side[k] = uint8_t(side | (below ? kSideBelow : 0) | (above ? kSideAbove : 0));
+      n_below += below;
+      n_above += above;
     }
     chunk_below[c] = n_below;
     chunk_above[c] = n_above;
   });
-  thrust::exclusive_scan(B::Policy(), chunk_below, chunk_below + chunks + 1, chunk_below);
-  thrust::exclusive_scan(B::Policy(), chunk_above, chunk_above + chunks + 1, chunk_above);
 
-  // Children: large ones stay in the stage, the rest become small roots
+  // Children: large ones stay in the stage, the rest become small roots. Per node, its chunks'
+  // counts become their offsets among the node's references on each side (an exclusive prefix sum
+  // in place)
   uint32_t children = 2 * nodes;
   z.child_counts.resize(children + 1);
   z.child_scan.resize(children + 1);
   z.child_cell.resize(children);
   ChildCounts* child_counts = Data(z.child_counts);
   Aabb* child_cell = Data(z.child_cell);
-  ParallelFor<B>("kdtree.large.children", children + 1, [=] SHEER_CPU_GPU(int64_t c) {
-    if (c == children) {
-      child_counts[c] = ChildCounts();
+  ParallelFor<B>("kdtree.large.children", nodes + 1, [=] SHEER_CPU_GPU(int64_t node) {
+    uint32_t i = uint32_t(node);
+    if (i == nodes) {
+      child_counts[children] = ChildCounts();
       return;
     }
-    uint32_t i = uint32_t(c) >> 1;
-    int side = int(c & 1);
-    uint32_t first = act_first[i], end = act_first[i + 1];
-    uint32_t below = chunk_below[chunk_first[i + 1]] - chunk_below[chunk_first[i]];
-    uint32_t above = chunk_above[chunk_first[i + 1]] - chunk_above[chunk_first[i]];
-    uint32_t count = side == 0 ? below : above;
-    uint32_t parent = end - first;
-    uint32_t larger = below > above ? below : above;
-    uint32_t bad = act_bad[i] + (act_cut[i] == 0 && larger >= parent ? 1u : 0u);
+    uint32_t below = 0, above = 0;
+    for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) {
+      uint32_t b = chunk_below[c], a = chunk_above[c];
+      chunk_below[c] = below;
+      chunk_above[c] = above;
+      below += b;
+      above += a;
+    }
     uint32_t depth = act_depth[i] + 1;
-    bool large = count > kLargeNodeSize && depth < kMaxLargeDepth && bad < kMaxBadSplits;
-    ChildCounts cc;
-    cc.large = large;
-    cc.small = !large;
-    cc.large_refs = large ? count : 0;
-    cc.small_refs = large ? 0 : count;
-    child_counts[c] = cc;
-    child_cell[c] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
+    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i], below, above);
+    for (int side = 0; side < 2; ++side) {
+      uint32_t count = side == 0 ? below : above;
+      bool large = count > kLargeNodeSize && depth < kMaxLargeDepth && bad < kMaxBadSplits;
+      ChildCounts cc;
+      cc.large = large;
+      cc.small = !large;
+      cc.large_refs = large ? count : 0;
+      cc.small_refs = large ? 0 : count;
+      child_counts[2 * i + side] = cc;
+      child_cell[2 * i + side] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
+    }
   });
   thrust::exclusive_scan(B::Policy(), child_counts, child_counts + children + 1, Data(z.child_scan), ChildCounts(),
                          ChildCountsPlus());
@@ -548,7 +553,6 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   z.act_bad[nxt].resize(total.large);
   z.act_cell[nxt].resize(total.large);
   z.ref_tri[nxt].resize(total.large_refs);
-  z.ref_node[nxt].resize(total.large_refs);
   z.ref_box[nxt].resize(total.large_refs);
   for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(sr_base + total.small);
   z.sr_cell.resize(sr_base + total.small);
@@ -576,11 +580,10 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     uint32_t i = uint32_t(c) >> 1;
     uint32_t id = child_base + uint32_t(c);
     ChildCounts cc = child_counts[c], at = child_scan[c];
-    uint32_t first = act_first[i], end = act_first[i + 1];
-    uint32_t below = chunk_below[chunk_first[i + 1]] - chunk_below[chunk_first[i]];
-    uint32_t above = chunk_above[chunk_first[i + 1]] - chunk_above[chunk_first[i]];
-    uint32_t larger = below > above ? below : above;
-    uint32_t bad = act_bad[i] + (act_cut[i] == 0 && larger >= end - first ? 1u : 0u);
+    const ChildCounts& below = child_counts[2 * i];
+    const ChildCounts& above = child_counts[2 * i + 1];
+    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i],
+                                  below.large_refs + below.small_refs, above.large_refs + above.small_refs);
     if (cc.large) {
       n_id[at.large] = id;
       n_first[at.large] = at.large_refs;
@@ -600,34 +603,36 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     if (c == children - 1) n_first[at.large + cc.large] = total_large_refs;
   });
 
-  // Scatter the references to their children
+  // Scatter the references to their children, a chunk at a time in order (the order of the parent's)
   uint32_t* n_ref_tri = Data(z.ref_tri[nxt]);
-  uint32_t* n_ref_node = Data(z.ref_node[nxt]);
   Aabb* n_ref_box = Data(z.ref_box[nxt]);
   uint32_t* sref_tri = Data(z.sref_tri);
   Aabb* sref_box = Data(z.sref_box);
-  ParallelFor<B>("kdtree.large.scatter", refs, [=] SHEER_CPU_GPU(int64_t k) {
-    uint32_t i = ref_node[k];
-    uint32_t chunk = chunk_first[i] + (uint32_t(k) - act_first[i]) / kBinChunk;
-    Aabb b = ref_box[k];
-    int axis = int(act_axis[i]);
-    bool straddles = act_cut[i] == 0 && GoesBelow(b, axis, act_split[i]) && GoesAbove(b, axis, act_split[i]);
+  ParallelFor<B>("kdtree.large.scatter", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+    uint32_t i = chunk_node[c];
+    uint32_t begin, end;
+    ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
+    // Per side, where the chunk's references go
+    uint32_t* tri_out[2];
+    Aabb* box_out[2];
     for (int side = 0; side < 2; ++side) {
-      uint32_t place = side == 0 ? place_below[k] : place_above[k];
-      if (place == kNoPlace) continue;
-      const uint32_t* chunk_at = side == 0 ? chunk_below : chunk_above;
-      uint32_t pos = chunk_at[chunk] - chunk_at[chunk_first[i]] + place;
-      uint32_t c = 2 * i + uint32_t(side);
-      Aabb box = !straddles ? b : side == 0 ? box_below[k] : box_above[k];
-      if (child_counts[c].large) {
-        uint32_t dst = child_scan[c].large_refs + pos;
-        n_ref_tri[dst] = ref_tri[k];
-        n_ref_node[dst] = child_scan[c].large;
-        n_ref_box[dst] = box;
-      } else {
-        uint32_t dst = sref_base + child_scan[c].small_refs + pos;
-        sref_tri[dst] = ref_tri[k];
-        sref_box[dst] = box;
+      uint32_t child = 2 * i + uint32_t(side);
+      uint32_t offset = side == 0 ? chunk_below[c] : chunk_above[c];
+      bool large = child_counts[child].large;
+      uint32_t dst = large ? child_scan[child].large_refs + offset : sref_base + child_scan[child].small_refs + offset;
+      tri_out[side] = (large ? n_ref_tri : sref_tri) + dst;
+      box_out[side] = (large ? n_ref_box : sref_box) + dst;
+    }
+    for (uint32_t k = begin; k < end; ++k) {
+      uint8_t side = ref_side[k];
+      uint32_t t = ref_tri[k];
+      if (side & kSideBelow) {
+        *tri_out[0]++ = t;
+        *box_out[0]++ = side & kSideClipped ? box_below[k] : ref_box[k];
+      }
+      if (side & kSideAbove) {
+        *tri_out[1]++ = t;
+        *box_out[1]++ = side & kSideClipped ? box_above[k] : ref_box[k];
       }
     }
   });
