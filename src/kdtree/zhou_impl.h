@@ -65,9 +65,10 @@ struct AabbUnion {
   }
 };
 
-// Per child of a level: how many large nodes, small roots, and references of each it adds.
+// Per child of a level: how many large nodes, small roots, references of each, and chunks (of
+// kBinChunk references) of the large ones it adds.
 struct ChildCounts {
-  uint32_t large = 0, small = 0, large_refs = 0, small_refs = 0;
+  uint32_t large = 0, small = 0, large_refs = 0, small_refs = 0, large_chunks = 0;
 };
 struct ChildCountsPlus {
   SHEER_CPU_GPU ChildCounts operator()(const ChildCounts& a, const ChildCounts& b) const {
@@ -76,6 +77,7 @@ struct ChildCountsPlus {
     c.small = a.small + b.small;
     c.large_refs = a.large_refs + b.large_refs;
     c.small_refs = a.small_refs + b.small_refs;
+    c.large_chunks = a.large_chunks + b.large_chunks;
     return c;
   }
 };
@@ -103,6 +105,35 @@ SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
   return b.lo[axis] < split || (b.lo[axis] == split && b.hi[axis] == split);
 }
 SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
+
+// A large node's split before the SAH: an empty-space cut where one side of the cell is more than
+// Ce empty along an axis (the emptiest side wins), else none (cut 0) and the longest axis of the
+// tight box.
+struct LargeSplit {
+  int axis = 0;
+  float split = 0;
+  uint32_t cut = 0;  // 1: the part below the plane is empty, 2: the part above
+};
+SHEER_CPU_GPU inline LargeSplit EmptySpaceCut(const Aabb& tight, const Aabb& cell) {
+  LargeSplit r;
+  Vec3 extent = cell.Extent();
+  float best_gap = kEmptySpaceRatio;
+  for (int a = 0; a < 3; ++a) {
+    if (!(extent[a] > 0)) continue;
+    float below = (tight.lo[a] - cell.lo[a]) / extent[a];
+    float above = (cell.hi[a] - tight.hi[a]) / extent[a];
+    if (below > best_gap) {
+      best_gap = below;
+      r = {a, tight.lo[a], 1};
+    }
+    if (above > best_gap) {
+      best_gap = above;
+      r = {a, tight.hi[a], 2};
+    }
+  }
+  if (r.cut == 0) r.axis = MaxAxis(tight.Extent());
+  return r;
+}
 
 // Binned SAH of a large node over the three axes: the triangles below and above each of
 // kLargeBins - 1 planes evenly spaced over each axis of the tight box; the middle plane is the
@@ -246,14 +277,16 @@ struct ZhouBuffers {
   Vector<uint8_t> ref_side;
   Vector<uint32_t> chunk_below, chunk_above;
   // Active large nodes of the level
+  // (tight: the union of the node's reference boxes within its cell)
   Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
-  Vector<Aabb> act_cell[2];
-  Vector<Aabb> act_tight;
+  Vector<Aabb> act_cell[2], act_tight[2];
   Vector<uint32_t> act_axis, act_cut;
   Vector<float> act_split;
+  // Chunks of the level's references: each node's first chunk, each chunk's node (by level parity),
+  // per chunk its bin counts and the union of its boxes on each side of the split
+  Vector<uint32_t> act_chunk_first[2], chunk_node[2];
   Vector<zhou::BinCounts> chunk_bins;
-  Vector<Aabb> chunk_box;
-  Vector<uint32_t> act_chunk_first, chunk_node;
+  Vector<Aabb> chunk_box_below, chunk_box_above;
   Vector<zhou::ChildCounts> child_counts, child_scan;
   Vector<Aabb> child_cell;
   // Build nodes of the large stage (children allocated in pairs)
@@ -295,10 +328,12 @@ Aabb InitStage(const TriangleView& tris, ZhouBuffers<B>& z) {
   return thrust::reduce(B::Policy(), ref_box, ref_box + n, Aabb(), AabbUnion());
 }
 
-// One breadth-first level of the large-node stage. Returns the number of large nodes of the next level.
+// One breadth-first level of the large-node stage: its nodes' references are cut into `chunks`
+// chunks of kBinChunk (a large node has more than T, so at least one chunk each), the parallel items
+// of the passes over references. Returns the number of large nodes of the next level.
 template <class B>
-uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs,
-                        uint32_t child_base, uint32_t* next_refs) {
+uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t chunks,
+                        uint32_t refs, uint32_t child_base, uint32_t* next_refs, uint32_t* next_chunks) {
   int nxt = cur ^ 1;
   const uint32_t* ref_tri = Data(z.ref_tri[cur]);
   const Aabb* ref_box = Data(z.ref_box[cur]);
@@ -307,44 +342,11 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   const uint32_t* act_depth = Data(z.act_depth[cur]);
   const uint32_t* act_bad = Data(z.act_bad[cur]);
   const Aabb* act_cell = Data(z.act_cell[cur]);
-
-  // Each node's references in chunks of kBinChunk (a large node has more than T, so at least one
-  // chunk each): per chunk the union of its boxes and, once the split axis is known, its counts
-  // at the SAH planes; a node sums its chunks
-  z.act_chunk_first.resize(nodes + 1);
-  uint32_t* chunk_first = Data(z.act_chunk_first);
-  ParallelFor<B>("kdtree.large.chunks", nodes + 1, [=] SHEER_CPU_GPU(int64_t i) {
-    chunk_first[i] = i < nodes ? (act_first[i + 1] - act_first[i] + kBinChunk - 1) / kBinChunk : 0;
-  });
-  thrust::exclusive_scan(B::Policy(), chunk_first, chunk_first + nodes + 1, chunk_first);
-  uint32_t chunks = B::Read(chunk_first + nodes);
-  z.chunk_node.resize(chunks);
-  z.chunk_box.resize(chunks);
+  const Aabb* act_tight = Data(z.act_tight[cur]);
+  const uint32_t* chunk_first = Data(z.act_chunk_first[cur]);
+  const uint32_t* chunk_node = Data(z.chunk_node[cur]);
   z.chunk_bins.resize(chunks);
-  uint32_t* chunk_node = Data(z.chunk_node);
-  Aabb* chunk_box = Data(z.chunk_box);
   BinCounts* chunk_bins = Data(z.chunk_bins);
-  ParallelFor<B>("kdtree.large.chunk_boxes", chunks, [=] SHEER_CPU_GPU(int64_t c) {
-    // The chunk's node, by bisection over the chunk offsets
-    uint32_t i = 0, i_end = nodes;
-    while (i_end - i > 1) {
-      uint32_t mid = (i + i_end) >> 1;
-      if (chunk_first[mid] <= uint32_t(c))
-        i = mid;
-      else
-        i_end = mid;
-    }
-    uint32_t begin, end;
-    ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
-    Aabb box;
-    for (uint32_t k = begin; k < end; ++k) box = AabbUnion()(box, ref_box[k]);
-    chunk_node[c] = i;
-    chunk_box[c] = box;
-  });
-  z.act_tight.resize(nodes);
-  Aabb* act_tight = Data(z.act_tight);
-
-  // Split each node: empty-space cut where one side is more than Ce empty, else the binned SAH below
   z.act_axis.resize(nodes);
   z.act_cut.resize(nodes);
   z.act_split.resize(nodes);
@@ -354,49 +356,13 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   uint32_t* bn_kind = Data(z.bn_kind);
   uint32_t* bn_child = Data(z.bn_child);
   float* bn_split = Data(z.bn_split);
-  ParallelFor<B>("kdtree.large.split", nodes, [=] SHEER_CPU_GPU(int64_t i) {
-    // Tight node box: the union of its chunks' boxes
-    Aabb tight_all;
-    for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) tight_all = AabbUnion()(tight_all, chunk_box[c]);
-    act_tight[i] = tight_all;
-    Aabb cell = act_cell[i];
-    Aabb tight = Intersection(tight_all, cell);
-    Vec3 extent = cell.Extent();
-    int axis = 0;
-    float split = 0, best_gap = kEmptySpaceRatio;
-    uint32_t cut = 0;  // 1: the part below the plane is empty, 2: the part above
-    for (int a = 0; a < 3; ++a) {
-      if (!(extent[a] > 0)) continue;
-      float below = (tight.lo[a] - cell.lo[a]) / extent[a];
-      float above = (cell.hi[a] - tight.hi[a]) / extent[a];
-      if (below > best_gap) {
-        best_gap = below;
-        axis = a;
-        split = tight.lo[a];
-        cut = 1;
-      }
-      if (above > best_gap) {
-        best_gap = above;
-        axis = a;
-        split = tight.hi[a];
-        cut = 2;
-      }
-    }
-    if (cut == 0) axis = MaxAxis(tight.Extent());
-    act_axis[i] = uint32_t(axis);
-    act_cut[i] = cut;
-    act_split[i] = split;
-    uint32_t id = act_id[i];
-    bn_kind[id] = uint32_t(axis);
-    bn_child[id] = child_base + 2 * uint32_t(i);
-  });
 
   // Nodes without an empty-space cut: the binned SAH plane over the three axes (ties: the
   // longest axis, the median)
   ParallelFor<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
-    if (act_cut[i] != 0) return;
-    Aabb tight = Intersection(act_tight[i], act_cell[i]);
+    Aabb tight = act_tight[i];
+    if (EmptySpaceCut(tight, act_cell[i]).cut != 0) return;
     // Per reference and axis, the first plane it is below of and the first it is not above of,
     // then prefix sums over those counts
     uint32_t first_below[3][kLargeBins] = {}, first_not_above[3][kLargeBins] = {};
@@ -428,12 +394,13 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       }
     }
   });
+  // Split each node: the empty-space cut, else the binned SAH
   ParallelFor<B>("kdtree.large.sah", nodes, [=] SHEER_CPU_GPU(int64_t i) {
-    int axis = int(act_axis[i]);
-    float split = act_split[i];
-    if (act_cut[i] == 0) {
-      Aabb cell = act_cell[i];
-      Aabb tight = Intersection(act_tight[i], cell);
+    Aabb cell = act_cell[i], tight = act_tight[i];
+    LargeSplit cut = EmptySpaceCut(tight, cell);
+    int axis = cut.axis;
+    float split = cut.split;
+    if (cut.cut == 0) {
       Vec3 ext = cell.Extent();
       BinCounts c = chunk_bins[chunk_first[i]];
       for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c.Add(chunk_bins[k]);
@@ -458,9 +425,12 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       }
     }
     act_axis[i] = uint32_t(axis);
+    act_cut[i] = cut.cut;
     act_split[i] = split;
-    bn_kind[act_id[i]] = uint32_t(axis);
-    bn_split[act_id[i]] = split;
+    uint32_t id = act_id[i];
+    bn_kind[id] = uint32_t(axis);
+    bn_child[id] = child_base + 2 * uint32_t(i);
+    bn_split[id] = split;
   });
 
   // Classify references, a chunk at a time: each reference's sides (kSide*); straddling triangles
@@ -536,6 +506,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       cc.small = !large;
       cc.large_refs = large ? count : 0;
       cc.small_refs = large ? 0 : count;
+      cc.large_chunks = large ? (count + kBinChunk - 1) / kBinChunk : 0;
       child_counts[2 * i + side] = cc;
       child_cell[2 * i + side] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
     }
@@ -552,6 +523,9 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   z.act_depth[nxt].resize(total.large);
   z.act_bad[nxt].resize(total.large);
   z.act_cell[nxt].resize(total.large);
+  z.act_tight[nxt].resize(total.large);
+  z.act_chunk_first[nxt].resize(total.large + 1);
+  z.chunk_node[nxt].resize(total.large_chunks);
   z.ref_tri[nxt].resize(total.large_refs);
   z.ref_box[nxt].resize(total.large_refs);
   for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(sr_base + total.small);
@@ -570,40 +544,22 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   uint32_t* n_depth = Data(z.act_depth[nxt]);
   uint32_t* n_bad = Data(z.act_bad[nxt]);
   Aabb* n_cell = Data(z.act_cell[nxt]);
+  Aabb* n_tight = Data(z.act_tight[nxt]);
+  uint32_t* n_chunk_first = Data(z.act_chunk_first[nxt]);
+  uint32_t* n_chunk_node = Data(z.chunk_node[nxt]);
   Aabb* sr_cell = Data(z.sr_cell);
   uint32_t* sr_first = Data(z.sr_first);
   uint32_t* sr_count = Data(z.sr_count);
   uint32_t* sr_depth = Data(z.sr_depth);
   uint32_t* sr_node = Data(z.sr_node);
-  uint32_t total_large_refs = total.large_refs;
-  ParallelFor<B>("kdtree.large.emit", children, [=] SHEER_CPU_GPU(int64_t c) {
-    uint32_t i = uint32_t(c) >> 1;
-    uint32_t id = child_base + uint32_t(c);
-    ChildCounts cc = child_counts[c], at = child_scan[c];
-    const ChildCounts& below = child_counts[2 * i];
-    const ChildCounts& above = child_counts[2 * i + 1];
-    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i],
-                                  below.large_refs + below.small_refs, above.large_refs + above.small_refs);
-    if (cc.large) {
-      n_id[at.large] = id;
-      n_first[at.large] = at.large_refs;
-      n_depth[at.large] = act_depth[i] + 1;
-      n_bad[at.large] = bad;
-      n_cell[at.large] = child_cell[c];
-    } else {
-      uint32_t r = sr_base + at.small;
-      bn_kind[id] = kSmallRootKind;
-      bn_child[id] = r;
-      sr_cell[r] = child_cell[c];
-      sr_first[r] = sref_base + at.small_refs;
-      sr_count[r] = cc.small_refs;
-      sr_depth[r] = act_depth[i] + 1;
-      sr_node[r] = id;
-    }
-    if (c == children - 1) n_first[at.large + cc.large] = total_large_refs;
-  });
+  uint32_t total_large_refs = total.large_refs, total_large_chunks = total.large_chunks;
 
-  // Scatter the references to their children, a chunk at a time in order (the order of the parent's)
+  // Scatter the references to their children, a chunk at a time in order (the order of the parent's),
+  // with the union of the chunk's boxes on each side
+  z.chunk_box_below.resize(chunks);
+  z.chunk_box_above.resize(chunks);
+  Aabb* chunk_box_below = Data(z.chunk_box_below);
+  Aabb* chunk_box_above = Data(z.chunk_box_above);
   uint32_t* n_ref_tri = Data(z.ref_tri[nxt]);
   Aabb* n_ref_box = Data(z.ref_box[nxt]);
   uint32_t* sref_tri = Data(z.sref_tri);
@@ -623,6 +579,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
       tri_out[side] = (large ? n_ref_tri : sref_tri) + dst;
       box_out[side] = (large ? n_ref_box : sref_box) + dst;
     }
+    Aabb* box_begin[2] = {box_out[0], box_out[1]};
     for (uint32_t k = begin; k < end; ++k) {
       uint8_t side = ref_side[k];
       uint32_t t = ref_tri[k];
@@ -635,8 +592,53 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
         *box_out[1]++ = side & kSideClipped ? box_above[k] : ref_box[k];
       }
     }
+    // The union of the boxes on each side
+    for (int side = 0; side < 2; ++side) {
+      Aabb box_union;
+      for (const Aabb* b = box_begin[side]; b < box_out[side]; ++b) box_union = AabbUnion()(box_union, *b);
+      (side == 0 ? chunk_box_below : chunk_box_above)[c] = box_union;
+    }
+  });
+
+  // The children: the large ones become the next level's nodes (with their chunks), the others small roots
+  ParallelFor<B>("kdtree.large.emit", children, [=] SHEER_CPU_GPU(int64_t c) {
+    uint32_t i = uint32_t(c) >> 1;
+    uint32_t id = child_base + uint32_t(c);
+    ChildCounts cc = child_counts[c], at = child_scan[c];
+    const ChildCounts& below = child_counts[2 * i];
+    const ChildCounts& above = child_counts[2 * i + 1];
+    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i],
+                                  below.large_refs + below.small_refs, above.large_refs + above.small_refs);
+    if (cc.large) {
+      n_id[at.large] = id;
+      n_first[at.large] = at.large_refs;
+      n_depth[at.large] = act_depth[i] + 1;
+      n_bad[at.large] = bad;
+      n_cell[at.large] = child_cell[c];
+      // Its tight box: the union of its references' boxes (the parent's chunks' on its side)
+      const Aabb* chunk_box = c & 1 ? chunk_box_above : chunk_box_below;
+      Aabb tight;
+      for (uint32_t k = chunk_first[i]; k < chunk_first[i + 1]; ++k) tight = AabbUnion()(tight, chunk_box[k]);
+      n_tight[at.large] = Intersection(tight, child_cell[c]);
+      n_chunk_first[at.large] = at.large_chunks;
+      for (uint32_t k = 0; k < cc.large_chunks; ++k) n_chunk_node[at.large_chunks + k] = at.large;
+    } else {
+      uint32_t r = sr_base + at.small;
+      bn_kind[id] = kSmallRootKind;
+      bn_child[id] = r;
+      sr_cell[r] = child_cell[c];
+      sr_first[r] = sref_base + at.small_refs;
+      sr_count[r] = cc.small_refs;
+      sr_depth[r] = act_depth[i] + 1;
+      sr_node[r] = id;
+    }
+    if (c == children - 1) {
+      n_first[at.large + cc.large] = total_large_refs;
+      n_chunk_first[at.large + cc.large] = total_large_chunks;
+    }
   });
   *next_refs = total.large_refs;
+  *next_chunks = total.large_chunks;
   return total.large;
 }
 
@@ -1047,17 +1049,21 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   z.bn_child.resize(1);
   z.bn_split.resize(1);
   z.level_begin.assign({0, 1});
-  uint32_t nodes = 0, refs = tris.count;
+  uint32_t nodes = 0, chunks = 0, refs = tris.count;
   if (tris.count > kLargeNodeSize) {
     nodes = 1;
+    chunks = (refs + kBinChunk - 1) / kBinChunk;
     z.act_id[0].resize(1);
     z.act_first[0].resize(2);
     z.act_depth[0].resize(1);
     z.act_bad[0].resize(1);
     z.act_cell[0].resize(1);
+    z.act_tight[0].resize(1);
+    z.act_chunk_first[0].resize(2);
+    z.chunk_node[0].resize(chunks);
     uint32_t *id = Data(z.act_id[0]), *first = Data(z.act_first[0]), *depth = Data(z.act_depth[0]),
-             *bad = Data(z.act_bad[0]);
-    Aabb* cell = Data(z.act_cell[0]);
+             *bad = Data(z.act_bad[0]), *chunk_first = Data(z.act_chunk_first[0]), *chunk_node = Data(z.chunk_node[0]);
+    Aabb *cell = Data(z.act_cell[0]), *tight = Data(z.act_tight[0]);
     ParallelFor<B>("kdtree.init.root", 1, [=] SHEER_CPU_GPU(int64_t) {
       id[0] = 0;
       first[0] = 0;
@@ -1065,7 +1071,11 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
       depth[0] = 0;
       bad[0] = 0;
       cell[0] = root;
+      tight[0] = root;
+      chunk_first[0] = 0;
+      chunk_first[1] = chunks;
     });
+    ParallelFor<B>("kdtree.init.chunks", chunks, [=] SHEER_CPU_GPU(int64_t c) { chunk_node[c] = 0; });
   } else {
     // Few triangles: the root is a small root
     for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(1);
@@ -1098,11 +1108,12 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
       HandOffLevel<B>(z, cur, nodes, refs);
       break;
     }
-    uint32_t next_refs = 0;
-    uint32_t next = LargeNodeLevel<B>(tris, z, cur, nodes, refs, child_base, &next_refs);
+    uint32_t next_refs = 0, next_chunks = 0;
+    uint32_t next = LargeNodeLevel<B>(tris, z, cur, nodes, chunks, refs, child_base, &next_refs, &next_chunks);
     child_base += 2 * nodes;
     z.level_begin.push_back(child_base);
     nodes = next;
+    chunks = next_chunks;
     refs = next_refs;
     cur ^= 1;
     stats.large_levels++;
