@@ -313,12 +313,20 @@ inline double Milliseconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+// The large stage's work arrays only grow: their counts are the level's, not their sizes, so a
+// level or a build that needs fewer elements than the last one fills none (a resize that grows a
+// vector value-initializes the new elements, on one thread).
+template <class V>
+void GrowTo(V& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
 // Init: a box per triangle; the root cell bounds them all.
 template <class B>
 Aabb InitStage(const TriangleView& tris, ZhouBuffers<B>& z) {
   uint32_t n = tris.count;
-  z.ref_tri[0].resize(n);
-  z.ref_box[0].resize(n);
+  GrowTo(z.ref_tri[0], n);
+  GrowTo(z.ref_box[0], n);
   uint32_t* ref_tri = Data(z.ref_tri[0]);
   Aabb* ref_box = Data(z.ref_box[0]);
   ParallelFor<B>("kdtree.init", n, [=] SHEER_CPU_GPU(int64_t i) {
@@ -345,11 +353,11 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   const Aabb* act_tight = Data(z.act_tight[cur]);
   const uint32_t* chunk_first = Data(z.act_chunk_first[cur]);
   const uint32_t* chunk_node = Data(z.chunk_node[cur]);
-  z.chunk_bins.resize(chunks);
+  GrowTo(z.chunk_bins, chunks);
   BinCounts* chunk_bins = Data(z.chunk_bins);
-  z.act_axis.resize(nodes);
-  z.act_cut.resize(nodes);
-  z.act_split.resize(nodes);
+  GrowTo(z.act_axis, nodes);
+  GrowTo(z.act_cut, nodes);
+  GrowTo(z.act_split, nodes);
   uint32_t* act_axis = Data(z.act_axis);
   uint32_t* act_cut = Data(z.act_cut);
   float* act_split = Data(z.act_split);
@@ -435,11 +443,11 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
 
   // Classify references, a chunk at a time: each reference's sides (kSide*); straddling triangles
   // are clipped to each child cell (only they get boxes of their own on each side)
-  z.ref_side.resize(refs);
-  z.box_below.resize(refs);
-  z.box_above.resize(refs);
-  z.chunk_below.resize(chunks);
-  z.chunk_above.resize(chunks);
+  GrowTo(z.ref_side, refs);
+  GrowTo(z.box_below, refs);
+  GrowTo(z.box_above, refs);
+  GrowTo(z.chunk_below, chunks);
+  GrowTo(z.chunk_above, chunks);
   uint8_t* ref_side = Data(z.ref_side);
   Aabb* box_below = Data(z.box_below);
   Aabb* box_above = Data(z.box_above);
@@ -477,9 +485,9 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   // counts become their offsets among the node's references on each side (an exclusive prefix sum
   // in place)
   uint32_t children = 2 * nodes;
-  z.child_counts.resize(children + 1);
-  z.child_scan.resize(children + 1);
-  z.child_cell.resize(children);
+  GrowTo(z.child_counts, children + 1);
+  GrowTo(z.child_scan, children + 1);
+  GrowTo(z.child_cell, children);
   ChildCounts* child_counts = Data(z.child_counts);
   Aabb* child_cell = Data(z.child_cell);
   ParallelFor<B>("kdtree.large.children", nodes + 1, [=] SHEER_CPU_GPU(int64_t node) {
@@ -518,16 +526,16 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   // Grow the next level's arrays, the small roots, and the build nodes
   uint32_t sr_base = uint32_t(z.sr_cell.size());
   uint32_t sref_base = uint32_t(z.sref_tri.size());
-  z.act_id[nxt].resize(total.large);
-  z.act_first[nxt].resize(total.large + 1);
-  z.act_depth[nxt].resize(total.large);
-  z.act_bad[nxt].resize(total.large);
-  z.act_cell[nxt].resize(total.large);
-  z.act_tight[nxt].resize(total.large);
-  z.act_chunk_first[nxt].resize(total.large + 1);
-  z.chunk_node[nxt].resize(total.large_chunks);
-  z.ref_tri[nxt].resize(total.large_refs);
-  z.ref_box[nxt].resize(total.large_refs);
+  GrowTo(z.act_id[nxt], total.large);
+  GrowTo(z.act_first[nxt], total.large + 1);
+  GrowTo(z.act_depth[nxt], total.large);
+  GrowTo(z.act_bad[nxt], total.large);
+  GrowTo(z.act_cell[nxt], total.large);
+  GrowTo(z.act_tight[nxt], total.large);
+  GrowTo(z.act_chunk_first[nxt], total.large + 1);
+  GrowTo(z.chunk_node[nxt], total.large_chunks);
+  GrowTo(z.ref_tri[nxt], total.large_refs);
+  GrowTo(z.ref_box[nxt], total.large_refs);
   for (auto* v : {&z.sr_first, &z.sr_count, &z.sr_depth, &z.sr_node}) v->resize(sr_base + total.small);
   z.sr_cell.resize(sr_base + total.small);
   z.sref_tri.resize(sref_base + total.small_refs);
@@ -556,8 +564,8 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
 
   // Scatter the references to their children, a chunk at a time in order (the order of the parent's),
   // with the union of the chunk's boxes on each side
-  z.chunk_box_below.resize(chunks);
-  z.chunk_box_above.resize(chunks);
+  GrowTo(z.chunk_box_below, chunks);
+  GrowTo(z.chunk_box_above, chunks);
   Aabb* chunk_box_below = Data(z.chunk_box_below);
   Aabb* chunk_box_above = Data(z.chunk_box_above);
   uint32_t* n_ref_tri = Data(z.ref_tri[nxt]);
@@ -1053,14 +1061,14 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   if (tris.count > kLargeNodeSize) {
     nodes = 1;
     chunks = (refs + kBinChunk - 1) / kBinChunk;
-    z.act_id[0].resize(1);
-    z.act_first[0].resize(2);
-    z.act_depth[0].resize(1);
-    z.act_bad[0].resize(1);
-    z.act_cell[0].resize(1);
-    z.act_tight[0].resize(1);
-    z.act_chunk_first[0].resize(2);
-    z.chunk_node[0].resize(chunks);
+    GrowTo(z.act_id[0], 1);
+    GrowTo(z.act_first[0], 2);
+    GrowTo(z.act_depth[0], 1);
+    GrowTo(z.act_bad[0], 1);
+    GrowTo(z.act_cell[0], 1);
+    GrowTo(z.act_tight[0], 1);
+    GrowTo(z.act_chunk_first[0], 2);
+    GrowTo(z.chunk_node[0], chunks);
     uint32_t *id = Data(z.act_id[0]), *first = Data(z.act_first[0]), *depth = Data(z.act_depth[0]),
              *bad = Data(z.act_bad[0]), *chunk_first = Data(z.act_chunk_first[0]), *chunk_node = Data(z.chunk_node[0]);
     Aabb *cell = Data(z.act_cell[0]), *tight = Data(z.act_tight[0]);
