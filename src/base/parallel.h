@@ -37,15 +37,18 @@ auto Data(const V& v) {
   return thrust::raw_pointer_cast(v.data());
 }
 
-// Runs f(i) for i in [0, n) on backend B. `description` names the stage for profiles.
+// Runs f(i) for i in [0, n) on backend B. `description` names the stage for profiles. On the CPU,
+// fewer than `team_from` items run on the calling thread: for a cheap step over few items,
+// waking the team costs more than the work.
 template <class B, class F>
-void ParallelFor(const char* description, int64_t n, F f) {
+void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2) {
   (void)description;
+  (void)team_from;
   if (n <= 0) return;
   if constexpr (B::kKind == BackendKind::kCpu) {
     // Work items differ in cost (a ray through glass, a small root of a dense cloth), so chunks
     // go to whichever thread is free, large ones first; a single item needs no team.
-#pragma omp parallel for schedule(guided) if (n > 1)
+#pragma omp parallel for schedule(guided) if (n >= team_from)
     for (int64_t i = 0; i < n; ++i) f(i);
   } else {
     thrust::for_each_n(B::Policy(), thrust::counting_iterator<int64_t>(0), n, f);
