@@ -155,9 +155,9 @@ SHEER_CPU_GPU inline float BinPlane(const Aabb& tight, int axis, int q) {
 SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float f, float x, bool or_equal) {
   float g = f + 0.5f;
   int n = !(g > 0) ? 0 : g < float(kLargeBins) ? int(g) : kLargeBins;
-  // Branch free (whether x is above its nearest plane is a coin toss): p < x and p == x exclude each other
+  // Branch free (whether x is above its nearest plane is a coin toss)
   float p = planes[n];
-  return n - 1 + int(p < x) + int(or_equal & (p == x));
+  return n - 1 + int(or_equal ? p <= x : p < x);
 }
 
 struct BinCounts {
