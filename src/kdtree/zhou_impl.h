@@ -281,8 +281,7 @@ struct ZhouBuffers {
   Vector<Aabb> box_below, box_above;
   Vector<uint8_t> ref_side;
   Vector<uint32_t> chunk_below, chunk_above;
-  // Active large nodes of the level
-  // (tight: the union of the node's reference boxes within its cell)
+  // Active large nodes of the level (tight: the union of the node's reference boxes, within its cell)
   Vector<uint32_t> act_id[2], act_first[2], act_depth[2], act_bad[2];
   Vector<Aabb> act_cell[2], act_tight[2];
   Vector<uint32_t> act_axis, act_cut;
@@ -408,46 +407,44 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     }
   });
   // Split each node: the empty-space cut, else the binned SAH
-  ParallelFor<B>(
-      "kdtree.large.sah", nodes,
-      [=] SHEER_CPU_GPU(int64_t i) {
-        Aabb cell = act_cell[i], tight = act_tight[i];
-        LargeSplit cut = EmptySpaceCut(tight, cell);
-        int axis = cut.axis;
-        float split = cut.split;
-        if (cut.cut == 0) {
-          Vec3 ext = cell.Extent();
-          BinCounts c = chunk_bins[chunk_first[i]];
-          for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c.Add(chunk_bins[k]);
-          int longest = axis;
-          float best = 0;
-          for (int x = 0; x < 3; ++x) {
-            int a = (longest + x) % 3;
-            if (x > 0 && !(tight.hi[a] > tight.lo[a])) continue;
-            int u = a == 2 ? 0 : a + 1, v = 3 - a - u;
-            float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
-            for (int k = 0; k < kLargePlanes; ++k) {
-              int q = (kMedianPlane + k) % kLargePlanes;
-              float s = BinPlane(tight, a, q);
-              float cost = float(c.below[a][q]) * (face + perimeter * (s - cell.lo[a])) +
-                           float(c.above[a][q]) * (face + perimeter * (cell.hi[a] - s));
-              if ((x == 0 && k == 0) || cost < best) {
-                best = cost;
-                axis = a;
-                split = s;
-              }
-            }
+  auto sah = [=] SHEER_CPU_GPU(int64_t i) {
+    Aabb cell = act_cell[i], tight = act_tight[i];
+    LargeSplit cut = EmptySpaceCut(tight, cell);
+    int axis = cut.axis;
+    float split = cut.split;
+    if (cut.cut == 0) {
+      Vec3 ext = cell.Extent();
+      BinCounts c = chunk_bins[chunk_first[i]];
+      for (uint32_t k = chunk_first[i] + 1; k < chunk_first[i + 1]; ++k) c.Add(chunk_bins[k]);
+      int longest = axis;
+      float best = 0;
+      for (int x = 0; x < 3; ++x) {
+        int a = (longest + x) % 3;
+        if (x > 0 && !(tight.hi[a] > tight.lo[a])) continue;
+        int u = a == 2 ? 0 : a + 1, v = 3 - a - u;
+        float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+        for (int k = 0; k < kLargePlanes; ++k) {
+          int q = (kMedianPlane + k) % kLargePlanes;
+          float s = BinPlane(tight, a, q);
+          float cost = float(c.below[a][q]) * (face + perimeter * (s - cell.lo[a])) +
+                       float(c.above[a][q]) * (face + perimeter * (cell.hi[a] - s));
+          if ((x == 0 && k == 0) || cost < best) {
+            best = cost;
+            axis = a;
+            split = s;
           }
         }
-        act_axis[i] = uint32_t(axis);
-        act_cut[i] = cut.cut;
-        act_split[i] = split;
-        uint32_t id = act_id[i];
-        bn_kind[id] = uint32_t(axis);
-        bn_child[id] = child_base + 2 * uint32_t(i);
-        bn_split[id] = split;
-      },
-      kSahTeamFrom);
+      }
+    }
+    act_axis[i] = uint32_t(axis);
+    act_cut[i] = cut.cut;
+    act_split[i] = split;
+    uint32_t id = act_id[i];
+    bn_kind[id] = uint32_t(axis);
+    bn_child[id] = child_base + 2 * uint32_t(i);
+    bn_split[id] = split;
+  };
+  ParallelFor<B>("kdtree.large.sah", nodes, sah, kSahTeamFrom);
 
   // Classify references, a chunk at a time: each reference's sides (kSide*); straddling triangles
   // are clipped to each child cell (only they get boxes of their own on each side)
@@ -498,38 +495,36 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   GrowTo(z.child_cell, children);
   ChildCounts* child_counts = Data(z.child_counts);
   Aabb* child_cell = Data(z.child_cell);
-  ParallelFor<B>(
-      "kdtree.large.children", nodes + 1,
-      [=] SHEER_CPU_GPU(int64_t node) {
-        uint32_t i = uint32_t(node);
-        if (i == nodes) {
-          child_counts[children] = ChildCounts();
-          return;
-        }
-        uint32_t below = 0, above = 0;
-        for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) {
-          uint32_t b = chunk_below[c], a = chunk_above[c];
-          chunk_below[c] = below;
-          chunk_above[c] = above;
-          below += b;
-          above += a;
-        }
-        uint32_t depth = act_depth[i] + 1;
-        uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i], below, above);
-        for (int side = 0; side < 2; ++side) {
-          uint32_t count = side == 0 ? below : above;
-          bool large = count > kLargeNodeSize && depth < kMaxLargeDepth && bad < kMaxBadSplits;
-          ChildCounts cc;
-          cc.large = large;
-          cc.small = !large;
-          cc.large_refs = large ? count : 0;
-          cc.small_refs = large ? 0 : count;
-          cc.large_chunks = large ? (count + kBinChunk - 1) / kBinChunk : 0;
-          child_counts[2 * i + side] = cc;
-          child_cell[2 * i + side] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
-        }
-      },
-      kCheapTeamFrom);
+  auto children_of = [=] SHEER_CPU_GPU(int64_t node) {
+    uint32_t i = uint32_t(node);
+    if (i == nodes) {
+      child_counts[children] = ChildCounts();
+      return;
+    }
+    uint32_t below = 0, above = 0;
+    for (uint32_t c = chunk_first[i]; c < chunk_first[i + 1]; ++c) {
+      uint32_t b = chunk_below[c], a = chunk_above[c];
+      chunk_below[c] = below;
+      chunk_above[c] = above;
+      below += b;
+      above += a;
+    }
+    uint32_t depth = act_depth[i] + 1;
+    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i], below, above);
+    for (int side = 0; side < 2; ++side) {
+      uint32_t count = side == 0 ? below : above;
+      bool large = count > kLargeNodeSize && depth < kMaxLargeDepth && bad < kMaxBadSplits;
+      ChildCounts cc;
+      cc.large = large;
+      cc.small = !large;
+      cc.large_refs = large ? count : 0;
+      cc.small_refs = large ? 0 : count;
+      cc.large_chunks = large ? (count + kBinChunk - 1) / kBinChunk : 0;
+      child_counts[2 * i + side] = cc;
+      child_cell[2 * i + side] = ChildCell(act_cell[i], int(act_axis[i]), act_split[i], side);
+    }
+  };
+  ParallelFor<B>("kdtree.large.children", nodes + 1, children_of, kCheapTeamFrom);
   thrust::exclusive_scan(B::Policy(), child_counts, child_counts + children + 1, Data(z.child_scan), ChildCounts(),
                          ChildCountsPlus());
   ChildCounts total = B::Read(Data(z.child_scan) + children);
@@ -620,45 +615,43 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   });
 
   // The children: the large ones become the next level's nodes (with their chunks), the others small roots
-  ParallelFor<B>(
-      "kdtree.large.emit", children,
-      [=] SHEER_CPU_GPU(int64_t c) {
-        uint32_t i = uint32_t(c) >> 1;
-        uint32_t id = child_base + uint32_t(c);
-        ChildCounts cc = child_counts[c], at = child_scan[c];
-        const ChildCounts& below = child_counts[2 * i];
-        const ChildCounts& above = child_counts[2 * i + 1];
-        uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i],
-                                      below.large_refs + below.small_refs, above.large_refs + above.small_refs);
-        if (cc.large) {
-          n_id[at.large] = id;
-          n_first[at.large] = at.large_refs;
-          n_depth[at.large] = act_depth[i] + 1;
-          n_bad[at.large] = bad;
-          n_cell[at.large] = child_cell[c];
-          // Its tight box: the union of its references' boxes (the parent's chunks' on its side)
-          const Aabb* chunk_box = c & 1 ? chunk_box_above : chunk_box_below;
-          Aabb tight;
-          for (uint32_t k = chunk_first[i]; k < chunk_first[i + 1]; ++k) tight = AabbUnion()(tight, chunk_box[k]);
-          n_tight[at.large] = Intersection(tight, child_cell[c]);
-          n_chunk_first[at.large] = at.large_chunks;
-          for (uint32_t k = 0; k < cc.large_chunks; ++k) n_chunk_node[at.large_chunks + k] = at.large;
-        } else {
-          uint32_t r = sr_base + at.small;
-          bn_kind[id] = kSmallRootKind;
-          bn_child[id] = r;
-          sr_cell[r] = child_cell[c];
-          sr_first[r] = sref_base + at.small_refs;
-          sr_count[r] = cc.small_refs;
-          sr_depth[r] = act_depth[i] + 1;
-          sr_node[r] = id;
-        }
-        if (c == children - 1) {
-          n_first[at.large + cc.large] = total_large_refs;
-          n_chunk_first[at.large + cc.large] = total_large_chunks;
-        }
-      },
-      kCheapTeamFrom);
+  auto emit = [=] SHEER_CPU_GPU(int64_t c) {
+    uint32_t i = uint32_t(c) >> 1;
+    uint32_t id = child_base + uint32_t(c);
+    ChildCounts cc = child_counts[c], at = child_scan[c];
+    const ChildCounts& below = child_counts[2 * i];
+    const ChildCounts& above = child_counts[2 * i + 1];
+    uint32_t bad = ChildBadSplits(act_bad[i], act_cut[i], act_first[i + 1] - act_first[i],
+                                  below.large_refs + below.small_refs, above.large_refs + above.small_refs);
+    if (cc.large) {
+      n_id[at.large] = id;
+      n_first[at.large] = at.large_refs;
+      n_depth[at.large] = act_depth[i] + 1;
+      n_bad[at.large] = bad;
+      n_cell[at.large] = child_cell[c];
+      // Its tight box: the union of its references' boxes (the parent's chunks' on its side)
+      const Aabb* chunk_box = c & 1 ? chunk_box_above : chunk_box_below;
+      Aabb tight;
+      for (uint32_t k = chunk_first[i]; k < chunk_first[i + 1]; ++k) tight = AabbUnion()(tight, chunk_box[k]);
+      n_tight[at.large] = Intersection(tight, child_cell[c]);
+      n_chunk_first[at.large] = at.large_chunks;
+      for (uint32_t k = 0; k < cc.large_chunks; ++k) n_chunk_node[at.large_chunks + k] = at.large;
+    } else {
+      uint32_t r = sr_base + at.small;
+      bn_kind[id] = kSmallRootKind;
+      bn_child[id] = r;
+      sr_cell[r] = child_cell[c];
+      sr_first[r] = sref_base + at.small_refs;
+      sr_count[r] = cc.small_refs;
+      sr_depth[r] = act_depth[i] + 1;
+      sr_node[r] = id;
+    }
+    if (c == children - 1) {
+      n_first[at.large + cc.large] = total_large_refs;
+      n_chunk_first[at.large + cc.large] = total_large_chunks;
+    }
+  };
+  ParallelFor<B>("kdtree.large.emit", children, emit, kCheapTeamFrom);
   *next_refs = total.large_refs;
   *next_chunks = total.large_chunks;
   return total.large;
