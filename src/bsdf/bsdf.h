@@ -4,7 +4,7 @@
 //
 //   EvalBsdf             the non-delta part f(wo, wi), without the cosine
 //   Specular             the delta lobes a Whitted tracer follows with secondary rays
-//   ShadowTransmittance  what a shadow ray crossing the surface keeps
+//   ShadowTransmittance  what a shadow ray crossing the surface keeps (Transmits: anything)
 //   AmbientReflectance   the ambient term's reflectance
 //   SampleBsdf, PdfBsdf  importance sampling of every lobe (weight = f cos / pdf)
 #pragma once
@@ -112,12 +112,18 @@ SHEER_CPU_GPU inline SpecularLobes Specular(const Material& m, Vec3 wo) {
   return lobes;
 }
 
+// Whether a shadow ray crossing the surface can keep anything: ShadowTransmittance is Vec3(0)
+// for every other material, whatever the direction.
+SHEER_CPU_GPU inline bool Transmits(const Material& m) {
+  return m.type == MaterialType::kWoven || m.type == MaterialType::kGlass;
+}
+
 // Glass keeps its tint times 1 - F seen from outside on each crossing (shadow rays do not bend,
 // so a pane never shows total internal reflection to them).
 SHEER_CPU_GPU inline Vec3 ShadowTransmittance(const Material& m, Vec3 w) {
+  if (!Transmits(m)) return Vec3(0);
   if (m.type == MaterialType::kWoven) return DeltaTransmission(m.woven, w);
-  if (m.type == MaterialType::kGlass) return m.color * (1 - FresnelDielectric(fabsf(w.z), m.ior));
-  return Vec3(0);
+  return m.color * (1 - FresnelDielectric(fabsf(w.z), m.ior));
 }
 
 SHEER_CPU_GPU inline Vec3 AmbientReflectance(const Material& m) {

@@ -357,9 +357,12 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
     uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     float leaf_end = t1 * (1 + kIntervalSlack);
     leaf_end = leaf_end < tmax ? leaf_end : tmax;
-    // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found
-    Hit crossing[kLeafCrossings];
-    uint32_t crossing_ref[kLeafCrossings];
+    // The leaf's crossings, sorted by t in one pass where at most kLeafCrossings are found (a
+    // plain array: Hit's default values would cost four stores per entry and leaf)
+    struct Crossing {
+      float t, u, v;
+      uint32_t tri, ref;
+    } crossing[kLeafCrossings];
     int crossings = 0;
     bool overflow = false;
     for (uint32_t k = first; k < last; ++k) {
@@ -377,16 +380,14 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, con
         break;
       }
       int j = crossings++;
-      for (; j > 0 && crossing[j - 1].t > hit.t; --j) {
-        crossing[j] = crossing[j - 1];
-        crossing_ref[j] = crossing_ref[j - 1];
-      }
-      crossing[j] = hit;
-      crossing_ref[j] = k;
+      for (; j > 0 && crossing[j - 1].t > hit.t; --j) crossing[j] = crossing[j - 1];
+      crossing[j] = {hit.t, hit.u, hit.v, hit.tri, k};
     }
     if (!overflow) {
-      for (int j = 0; j < crossings; ++j)
-        if (crossing[j].t > last_t && !take(crossing[j], crossing_ref[j])) return -1.0f;
+      for (int j = 0; j < crossings; ++j) {
+        const Crossing& c = crossing[j];
+        if (c.t > last_t && !take(Hit{c.t, c.u, c.v, c.tri}, c.ref)) return -1.0f;
+      }
       return tmax;
     }
     // Many crossings in one leaf: take them nearest first, one pass each

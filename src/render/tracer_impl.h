@@ -24,17 +24,29 @@ struct SurfacePoint {
   uint32_t material = 0;
 };
 
+// The unit normal of a triangle's plane (+z for a degenerate triangle).
+SHEER_CPU_GPU inline Vec3 GeometricNormal(const TriangleView& tris, uint32_t i) {
+  Vec3 ng = Cross(tris.p1[i] - tris.p0[i], tris.p2[i] - tris.p0[i]);
+  float ng_length = Length(ng);
+  return ng_length > 0 ? ng / ng_length : Vec3(0, 0, 1);
+}
+
+// The interpolated vertex normal at a hit, unit length; ng where it is zero or not finite.
+SHEER_CPU_GPU inline Vec3 ShadingNormal(const TriangleView& tris, const Hit& hit, Vec3 ng) {
+  uint32_t i = hit.tri;
+  float w = 1 - hit.u - hit.v;
+  Vec3 ns = tris.n0[i] * w + tris.n1[i] * hit.u + tris.n2[i] * hit.v;
+  float ns_length = Length(ns);
+  return ns_length > 0 && IsFinite(ns_length) ? ns / ns_length : ng;
+}
+
 SHEER_CPU_GPU inline SurfacePoint MakeSurfacePoint(const TriangleView& tris, const Hit& hit) {
   uint32_t i = hit.tri;
   float w = 1 - hit.u - hit.v;
   SurfacePoint sp;
   sp.p = tris.p0[i] * w + tris.p1[i] * hit.u + tris.p2[i] * hit.v;
-  Vec3 ng = Cross(tris.p1[i] - tris.p0[i], tris.p2[i] - tris.p0[i]);
-  float ng_length = Length(ng);
-  ng = ng_length > 0 ? ng / ng_length : Vec3(0, 0, 1);
-  Vec3 ns = tris.n0[i] * w + tris.n1[i] * hit.u + tris.n2[i] * hit.v;
-  float ns_length = Length(ns);
-  ns = ns_length > 0 && IsFinite(ns_length) ? ns / ns_length : ng;
+  Vec3 ng = GeometricNormal(tris, i);
+  Vec3 ns = ShadingNormal(tris, hit, ng);
   sp.ng = Dot(ng, ns) < 0 ? -ng : ng;
   sp.frame = Frame::FromZ(ns);
   sp.material = tris.material[i];
@@ -46,14 +58,17 @@ SHEER_CPU_GPU inline Vec3 Sky(const ShadingScene& scene, Vec3 d) {
   return Lerp(Clamp(d.y, 0.0f, 1.0f), scene.sky_horizon, scene.sky_zenith);
 }
 
-// What a shadow ray keeps crossing one surface: the material's transmittance along the ray.
+// What a shadow ray keeps crossing one surface: the material's transmittance along the ray,
+// seen in the shading frame; nothing to compute for an opaque one.
 struct ShadowSurfaces {
   TriangleView tris;
   const Material* materials;
   Vec3 dir;
   SHEER_CPU_GPU Vec3 operator()(const Hit& hit) const {
-    SurfacePoint sp = MakeSurfacePoint(tris, hit);
-    return ShadowTransmittance(materials[sp.material], sp.frame.ToLocal(dir));
+    const Material& m = materials[tris.material[hit.tri]];
+    if (!Transmits(m)) return Vec3(0.0f);
+    Frame frame = Frame::FromZ(ShadingNormal(tris, hit, GeometricNormal(tris, hit.tri)));
+    return ShadowTransmittance(m, frame.ToLocal(dir));
   }
 };
 
