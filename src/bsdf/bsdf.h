@@ -90,6 +90,11 @@ SHEER_CPU_GPU inline Vec3 EvalBsdf(const Material& m, Vec3 wo, Vec3 wi) {
   return EvalBsdf(MakeOutgoingBsdf(m, wo), wi);
 }
 
+// Whether Specular can give a lobe of non-zero weight; both are Vec3(0) for every other material.
+SHEER_CPU_GPU inline bool HasSpecularLobes(const Material& m) {
+  return m.type == MaterialType::kMirror || m.type == MaterialType::kGlass || m.type == MaterialType::kWoven;
+}
+
 SHEER_CPU_GPU inline SpecularLobes Specular(const Material& m, Vec3 wo) {
   SpecularLobes lobes;
   if (m.type == MaterialType::kMirror) {

@@ -20,7 +20,7 @@ struct TracerSettings {
   float exposure = 1.0f;                         // linear scale before the sRGB clamp
   uint32_t tile_pixels = 1u << 17;               // pixels traced together (bounds the queues' memory)
   uint32_t max_tile_rays = 1u << 23;             // a tile that would hold more is traced in halves
-  float min_path_weight = 1e-3f;                 // secondary rays carrying less are not spawned
+  float min_path_weight = 1e-3f;                 // > 0; secondary rays carrying less are not spawned
   bool shadow_cache = true;                      // shadow rays test the last opaque occluder first (same image)
   Vec3 sky_zenith = Vec3(0.02f, 0.03f, 0.08f);   // background radiance straight up
   Vec3 sky_horizon = Vec3(0.10f, 0.12f, 0.18f);  // background radiance at the horizon and below

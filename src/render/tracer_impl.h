@@ -212,7 +212,8 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
                 float min_path_weight, const Vec3* direction, const Vec3* weight, const Hit* hit, uint32_t* flags) {
   ParallelFor<B>("tracer.flag_spawns", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t r = begin + uint32_t(i);
-    if (hit[r].tri == kNoTriangle) {
+    // Neither candidate from a miss, nor from a material without delta lobes (weight 0)
+    if (hit[r].tri == kNoTriangle || !HasSpecularLobes(scene.materials[tris.material[hit[r].tri]])) {
       flags[2 * i] = flags[2 * i + 1] = 0u;
       return;
     }

@@ -92,6 +92,34 @@ TEST(Glass, ShadowsKeepTintTimesFresnelTransmission) {
     EXPECT_EQ(ShadowTransmittance(Make(opaque, Vec3(1)), w), Vec3(0));
 }
 
+TEST(Materials, TransmitsNamesEveryMaterialThatShadowRaysCross) {
+  // The tracer skips the shading frame of a surface Transmits() calls opaque; so no material it
+  // calls opaque may pass light to a shadow ray from any side.
+  for (MaterialType type : {MaterialType::kLambert, MaterialType::kGlossy, MaterialType::kMirror, MaterialType::kGlass,
+                            MaterialType::kWoven}) {
+    Material m = Make(type, Vec3(1));
+    bool passes = false;
+    for (float theta : {0.0f, 30.0f, 60.0f, 89.0f, 120.0f, 180.0f})
+      passes = passes || MaxComponent(ShadowTransmittance(m, Direction(theta, 40))) > 0;
+    EXPECT_EQ(Transmits(m), passes) << MaterialTypeName(type);
+  }
+}
+
+TEST(Materials, HasSpecularLobesNamesEveryMaterialWithDeltaLobes) {
+  // The tracer spawns no secondary ray from a material HasSpecularLobes() calls without; so none
+  // of those may have a delta lobe of non-zero weight from any side.
+  for (MaterialType type : {MaterialType::kLambert, MaterialType::kGlossy, MaterialType::kMirror, MaterialType::kGlass,
+                            MaterialType::kWoven}) {
+    Material m = Make(type, Vec3(1));
+    bool lobes = false;
+    for (float theta : {0.0f, 30.0f, 60.0f, 89.0f, 120.0f, 180.0f}) {
+      SpecularLobes s = Specular(m, Direction(theta, 40));
+      lobes = lobes || MaxComponent(s.reflect_weight) > 0 || MaxComponent(s.transmit_weight) > 0;
+    }
+    EXPECT_EQ(HasSpecularLobes(m), lobes) << MaterialTypeName(type);
+  }
+}
+
 TEST(Mirror, ReflectsExactly) {
   Material mirror = Make(MaterialType::kMirror, Vec3(0.9f));
   Vec3 wo = Direction(33, 77);
