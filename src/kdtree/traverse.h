@@ -264,12 +264,18 @@ struct Mailbox {
 
 // Closest hit with t in (tmin, tmax); false where the ray hits nothing. A triangle tested once
 // is not tested again in a later leaf: its answer cannot change (the test ignores leaf bounds).
+// Inlined into every caller, so the closest hit stays in registers and a caller without
+// counters has no counting left.
 template <class L>
-SHEER_CPU_GPU bool IntersectClosest(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmin, float tmax,
-                                    Hit* hit, TraversalCounters* counters = nullptr) {
+SHEER_CPU_GPU SHEER_INLINE bool IntersectClosest(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmin,
+                                                 float tmax, Hit* hit, TraversalCounters* counters = nullptr) {
   hit->t = tmax;
   hit->tri = kNoTriangle;
   WatertightRay wray = MakeWatertightRay(ray);
+  if (!wray.valid) {  // a zero direction hits nothing
+    hit->t = kInfinity;
+    return false;
+  }
   Mailbox tested;
   TraverseLeaves(
       tree, ray, tmin > 0 ? tmin : 0, tmax,
@@ -340,6 +346,7 @@ template <class L, class F>
 SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const L& leaf_tris, const Ray& ray, float tmax,
                                  F surface_transmittance, uint32_t* occluder = nullptr) {
   WatertightRay wray = MakeWatertightRay(ray);
+  if (!wray.valid) return Vec3(1.0f);  // a zero direction crosses nothing
   if (occluder && *occluder != kNoTriangle && CrossesOpaque(wray, leaf_tris[*occluder], tmax, surface_transmittance))
     return Vec3(0.0f);
   Vec3 tr(1.0f);
