@@ -53,42 +53,62 @@ SHEER_CPU_GPU inline void GridCell(float v, int count, int* i, float* frac) {
   *frac = x - float(c);
 }
 
-// Trilinear lookup in a [eta][r][mu] table of nmu x nr x neta nodes.
-SHEER_CPU_GPU inline float SsLookup(const float* table, float mu, float r, float eta, int nmu = kSsMuCount,
-                                    int nr = kSsRoughnessCount, int neta = kSsEtaCount) {
-  int i, j, k;
-  float fi, fj, fk;
+}  // namespace detail
+
+// Where (r, eta) lies on a grid's roughness and index axes: cells and fractions, found once for
+// every mu looked up there (the index axis costs a logarithm).
+struct SsCell {
+  int j = 0, k = 0;
+  float fj = 0, fk = 0;
+};
+
+SHEER_CPU_GPU inline SsCell MakeSsCell(float r, float eta, int nr = kSsRoughnessCount, int neta = kSsEtaCount) {
+  SsCell c;
+  detail::GridCell((r - kSsRoughnessMin) / (kSsRoughnessMax - kSsRoughnessMin), nr, &c.j, &c.fj);
+  detail::GridCell(SsEtaCoordinate(eta), neta, &c.k, &c.fk);
+  return c;
+}
+
+namespace detail {
+
+// Trilinear lookup in a [eta][r][mu] table of nmu x nr x neta nodes, at a cell of its grid.
+SHEER_CPU_GPU inline float SsLookup(const float* table, float mu, const SsCell& c, int nmu = kSsMuCount,
+                                    int nr = kSsRoughnessCount) {
+  int i;
+  float fi;
   GridCell(sqrtf(Clamp(mu, 0.0f, 1.0f)), nmu, &i, &fi);
-  GridCell((r - kSsRoughnessMin) / (kSsRoughnessMax - kSsRoughnessMin), nr, &j, &fj);
-  GridCell(SsEtaCoordinate(eta), neta, &k, &fk);
   float result = 0;
   for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj)
       for (int di = 0; di < 2; ++di) {
-        float w = (dk ? fk : 1 - fk) * (dj ? fj : 1 - fj) * (di ? fi : 1 - fi);
-        result += w * table[((k + dk) * nr + (j + dj)) * nmu + (i + di)];
+        float w = (dk ? c.fk : 1 - c.fk) * (dj ? c.fj : 1 - c.fj) * (di ? fi : 1 - fi);
+        result += w * table[((c.k + dk) * nr + (c.j + dj)) * nmu + (i + di)];
       }
   return result;
 }
 
-// Bilinear lookup in an [eta][r] table.
-SHEER_CPU_GPU inline float SsLookupAverage(const float* table, float r, float eta) {
-  int j, k;
-  float fj, fk;
-  GridCell((r - kSsRoughnessMin) / (kSsRoughnessMax - kSsRoughnessMin), kSsRoughnessCount, &j, &fj);
-  GridCell(SsEtaCoordinate(eta), kSsEtaCount, &k, &fk);
+SHEER_CPU_GPU inline float SsLookup(const float* table, float mu, float r, float eta, int nmu = kSsMuCount,
+                                    int nr = kSsRoughnessCount, int neta = kSsEtaCount) {
+  return SsLookup(table, mu, MakeSsCell(r, eta, nr, neta), nmu, nr);
+}
+
+// Bilinear lookup in an [eta][r] table, at a cell of the fine grid.
+SHEER_CPU_GPU inline float SsLookupAverage(const float* table, const SsCell& c) {
   float result = 0;
   for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj)
-      result += (dk ? fk : 1 - fk) * (dj ? fj : 1 - fj) * table[(k + dk) * kSsRoughnessCount + (j + dj)];
+      result += (dk ? c.fk : 1 - c.fk) * (dj ? c.fj : 1 - c.fj) * table[(c.k + dk) * kSsRoughnessCount + (c.j + dj)];
   return result;
 }
 
 }  // namespace detail
 
-// E_ss(mu): the albedo of the single-scattering lobes fR + fT.
+// E_ss(mu): the albedo of the single-scattering lobes fR + fT (at a cell of the fine grid).
+SHEER_CPU_GPU inline float TabulatedSingleScattering(float mu, const SsCell& c) {
+  return detail::SsLookup(SsAlbedoTable(), mu, c);
+}
 SHEER_CPU_GPU inline float TabulatedSingleScattering(float mu, float r, float eta) {
-  return detail::SsLookup(SsAlbedoTable(), mu, r, eta);
+  return TabulatedSingleScattering(mu, MakeSsCell(r, eta));
 }
 // E_R(mu): the albedo of fR alone, coarsely (for choosing lobes when sampling).
 SHEER_CPU_GPU inline float TabulatedReflection(float mu, float r, float eta) {
@@ -96,8 +116,11 @@ SHEER_CPU_GPU inline float TabulatedReflection(float mu, float r, float eta) {
                           kSsCoarseEtaCount);
 }
 // E_avg: the cosine-weighted hemispherical average of E_ss.
+SHEER_CPU_GPU inline float TabulatedAverageSingleScattering(const SsCell& c) {
+  return detail::SsLookupAverage(SsAverageTable(), c);
+}
 SHEER_CPU_GPU inline float TabulatedAverageSingleScattering(float r, float eta) {
-  return detail::SsLookupAverage(SsAverageTable(), r, eta);
+  return TabulatedAverageSingleScattering(MakeSsCell(r, eta));
 }
 
 }  // namespace sheer

@@ -57,10 +57,12 @@ SHEER_CPU_GPU inline Vec3 ScatteringShare(const WovenParams& p, Vec3 wo, Vec3 wi
 }
 
 // What the woven BSDF computes from wo alone (and the material), once per shading point for
-// every light: 1 - Td(wo), Smith's Lambda(wo), the body lobe's 1 - E_ss(wo) and pi (1 - E_avg).
+// every light: 1 - Td(wo), Smith's Lambda(wo), the body lobe's 1 - E_ss(wo) and pi (1 - E_avg),
+// and the yarn's (r, eta) cell of the E_ss table.
 struct WovenOutgoing {
   Vec3 wo;
   float alpha = 0, eta = 0, f0 = 0;
+  SsCell cell;
   Vec3 open_o;          // 1 - Td(wo)
   float lambda_o = 0;   // Lambda(wo)
   float lost_o = 0;     // max(0, 1 - E_ss(wo))
@@ -76,8 +78,9 @@ SHEER_CPU_GPU inline WovenOutgoing MakeWovenOutgoing(const Material& m, Vec3 wo)
   o.f0 = F0FromIor(o.eta);
   o.open_o = Vec3(1) - DeltaTransmission(m.woven, wo);
   o.lambda_o = SmithLambda(wo, o.alpha);
-  o.lost_o = FMax(0.0f, 1 - TabulatedSingleScattering(wo.z, r, o.eta));
-  o.body_norm = kPi * (1 - TabulatedAverageSingleScattering(r, o.eta));
+  o.cell = MakeSsCell(r, o.eta);
+  o.lost_o = FMax(0.0f, 1 - TabulatedSingleScattering(wo.z, o.cell));
+  o.body_norm = kPi * (1 - TabulatedAverageSingleScattering(o.cell));
   return o;
 }
 
@@ -132,7 +135,7 @@ SHEER_CPU_GPU inline float RefractedTransmission(const Material& m, Vec3 wo, Vec
 SHEER_CPU_GPU inline float BodyScattering(const Material& m, const WovenOutgoing& o, Vec3 wi) {
   if (o.wo.z <= 0 || wi.z == 0) return 0;
   if (o.body_norm <= 1e-6f) return 0;
-  float lost_i = FMax(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), WovenRoughness(m), o.eta));
+  float lost_i = FMax(0.0f, 1 - TabulatedSingleScattering(fabsf(wi.z), o.cell));
   float side = wi.z > 0 ? 1 - m.woven.t_ms : m.woven.t_ms;
   return o.lost_o * lost_i * side / o.body_norm;
 }
