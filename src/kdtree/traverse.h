@@ -187,17 +187,9 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
       float split = n.Split();
       float o = origin[a], d = dir[a];
       uint32_t left = node + 1, right = n.RightChild();
-      if (d == 0) {
-        if (o < split) {
-          node = left;
-        } else if (o > split) {
-          node = right;
-        } else {
-          stack[sp++] = {right, t0, t1};
-          node = left;
-        }
-        continue;
-      }
+      // A direction parallel to the plane (d == 0) crosses it at +-inf, which the first test
+      // sends to the origin's side (but for an infinite t1), or at NaN for an origin on the
+      // plane, which fails every test: the d == 0 case is left for after them
       float t_split = (split - o) / d;
       bool below_first = o < split || (o == split && d < 0);
       uint32_t near_child = below_first ? left : right, far_child = below_first ? right : left;
@@ -205,6 +197,14 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
         node = near_child;
       } else if (t_split < t0 * (1 - kIntervalSlack)) {
         node = far_child;
+      } else if (d == 0) {
+        // Parallel to the plane: the origin's side, or both sides for an origin on it
+        if (o == split) {
+          stack[sp++] = {right, t0, t1};
+          node = left;
+        } else {
+          node = o < split ? left : right;
+        }
       } else {
         // The far child starts at the crossing, kept within [t0, t1] so that entries deeper in
         // the stack never start nearer than those above them (the early stop below relies on it)
