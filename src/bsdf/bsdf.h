@@ -68,9 +68,14 @@ SHEER_CPU_GPU inline OutgoingBsdf MakeOutgoingBsdf(const Material& m, Vec3 wo) {
   return b;
 }
 
+// Whether EvalBsdf can be non-zero: false for mirror and glass, whose lobes are all delta.
+SHEER_CPU_GPU inline bool HasNonDeltaLobes(const Material& m) {
+  return m.type != MaterialType::kMirror && m.type != MaterialType::kGlass;
+}
+
 SHEER_CPU_GPU inline Vec3 EvalBsdf(const OutgoingBsdf& b, Vec3 wi) {
   const Material& m = *b.m;
-  if (m.type == MaterialType::kMirror || m.type == MaterialType::kGlass) return Vec3(0);
+  if (!HasNonDeltaLobes(m)) return Vec3(0);
   Vec3 wo = b.wo;
   if (b.flip) wi = -wi;
   switch (m.type) {
@@ -145,7 +150,7 @@ SHEER_CPU_GPU inline Vec3 AmbientReflectance(const Material& m) {
 
 // Density with which SampleBsdf picks wi among its non-delta lobes.
 SHEER_CPU_GPU inline float PdfBsdf(const Material& m, Vec3 wo, Vec3 wi) {
-  if (m.type == MaterialType::kMirror || m.type == MaterialType::kGlass) return 0;
+  if (!HasNonDeltaLobes(m)) return 0;
   if (wo.z < 0) {
     wo = -wo;
     wi = -wi;

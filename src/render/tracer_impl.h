@@ -90,10 +90,11 @@ struct ShadowCache {
 // given, carries each light's last occluder from one shading point to the next.
 SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
                                    const GatheredLeafTriangles& leaf_tris, Vec3 d, const Hit& hit, ShadowCache* cache) {
-  SurfacePoint sp = MakeSurfacePoint(tris, hit);
-  const Material& m = scene.materials[sp.material];
-  Vec3 wo = sp.frame.ToLocal(-d);
+  const Material& m = scene.materials[tris.material[hit.tri]];
   Vec3 L = m.emission + AmbientReflectance(m) * scene.ambient;
+  if (!HasNonDeltaLobes(m)) return L;  // no light reaches the eye through a delta lobe here
+  SurfacePoint sp = MakeSurfacePoint(tris, hit);
+  Vec3 wo = sp.frame.ToLocal(-d);
   OutgoingBsdf bsdf = MakeOutgoingBsdf(m, wo);
   for (uint32_t k = 0; k < scene.light_count; ++k) {
     const PointLight& light = scene.lights[k];

@@ -120,6 +120,21 @@ TEST(Materials, HasSpecularLobesNamesEveryMaterialWithDeltaLobes) {
   }
 }
 
+TEST(Materials, HasNonDeltaLobesNamesEveryMaterialThatEvalBsdfLights) {
+  // The tracer casts no shadow ray from a material HasNonDeltaLobes() calls without; so EvalBsdf
+  // of those must be 0 for every pair of directions.
+  for (MaterialType type : {MaterialType::kLambert, MaterialType::kGlossy, MaterialType::kMirror, MaterialType::kGlass,
+                            MaterialType::kWoven}) {
+    Material m = Make(type, Vec3(1));
+    m.specular = Vec3(0.5f);
+    bool lit = false;
+    for (float theta_o : {0.0f, 40.0f, 80.0f, 130.0f})
+      for (float theta_i : {10.0f, 45.0f, 100.0f, 170.0f})
+        lit = lit || MaxComponent(EvalBsdf(m, Direction(theta_o, 20), Direction(theta_i, 200))) > 0;
+    EXPECT_EQ(HasNonDeltaLobes(m), lit) << MaterialTypeName(type);
+  }
+}
+
 TEST(Mirror, ReflectsExactly) {
   Material mirror = Make(MaterialType::kMirror, Vec3(0.9f));
   Vec3 wo = Direction(33, 77);
