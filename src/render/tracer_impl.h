@@ -134,10 +134,11 @@ void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t fi
   });
 }
 
-// Rays in an order that spreads each CPU worker's static chunk over the whole image, so costly
-// regions (the curtain, the window) are shared between the threads: blocks of kScatterBlock
+// Rays in an order that spreads each CPU worker's chunk over the whole image (the first chunks of
+// the guided schedule hold half and a quarter of the rays), so costly regions (the curtain, the
+// window) are shared between the threads: blocks of kScatterBlock
 // neighbouring rays (kept together for coherence), the blocks visited with a stride coprime to
-// their count. ScatteredRay maps an index in [0, blocks * kScatterBlock) to a ray, or to n (none).
+// their count. RayScatter maps an index in [0, blocks * kScatterBlock) to a ray, or to n (none).
 constexpr uint32_t kScatterBlock = 64;
 
 struct RayScatter {
