@@ -124,6 +124,11 @@ class ZhouBuilder {
   // on a dense curtain (docs/kdtree.md), so the per-frame rebuild runs without them.
   bool perfect_splits = false;
 
+  // The tree's shape in its stats (leaves, depth, references, SAH cost; a host copy and a walk of
+  // every node, which also checks the preorder layout). The frame loop, which reads none of it,
+  // turns it off; the stage times and the node count are kept either way.
+  bool shape_statistics = true;
+
  private:
   std::unique_ptr<ZhouBuffers<B>> buffers_;
 };

@@ -1142,21 +1142,22 @@ void ZhouBuilder<B>::Build(const TriangleView& tris, KdTree<B>* tree) {
   auto t_output = Clock::now();
 
   // Statistics
-  z.host_nodes = tree->nodes;
-  KdTreeShape shape =
-      AnalyzeKdTree(z.host_nodes.data(), uint32_t(z.host_nodes.size()), uint32_t(tree->indices.size()), root);
+  stats.nodes = uint32_t(tree->nodes.size());
+  stats.small_roots = uint32_t(z.sr_cell.size());
+  if (shape_statistics) {
+    z.host_nodes = tree->nodes;
+    KdTreeShape shape = AnalyzeKdTree(z.host_nodes.data(), stats.nodes, uint32_t(tree->indices.size()), root);
+    stats.leaves = shape.leaves;
+    stats.depth = shape.depth;
+    stats.references = shape.references;
+    stats.refs_per_triangle = tris.count ? double(shape.references) / tris.count : 0;
+    stats.sah_cost = shape.sah_cost;
+  }
   stats.init_ms = Milliseconds(t_start, t_init);
   stats.large_ms = Milliseconds(t_init, t_large);
   stats.small_ms = Milliseconds(t_large, t_small);
   stats.output_ms = Milliseconds(t_small, t_output);
   stats.total_ms = Milliseconds(t_start, t_output);
-  stats.nodes = uint32_t(z.host_nodes.size());
-  stats.leaves = shape.leaves;
-  stats.depth = shape.depth;
-  stats.references = shape.references;
-  stats.refs_per_triangle = tris.count ? double(shape.references) / tris.count : 0;
-  stats.sah_cost = shape.sah_cost;
-  stats.small_roots = uint32_t(z.sr_cell.size());
   tree->stats = stats;
 }
 

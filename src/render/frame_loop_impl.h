@@ -25,6 +25,7 @@ void FrameLoop<B>::Init(const Scene& scene, const RenderSettings& render) {
   settings.height = render.height;
   settings.trace_depth = render.trace_depth;
   tracer_.SetScene(scene);
+  builder_.shape_statistics = false;
 
   // The world triangle array: the static room, then room for the curtain
   ::sheer::Triangles world = scene.triangles;

@@ -194,6 +194,32 @@ TEST(KdTree, SameTreeForOneAndTwoThreads) {
   }
 }
 
+// The frame loop builds without the shape statistics: the same tree, its node count and stage
+// times still reported, the shape left at zero rather than stale.
+TEST(KdTree, ShapeStatisticsOffBuildsTheSameTree) {
+  Triangles t;
+  AddGrid(&t, Vec3(-1, 0, 0), Vec3(2, 0, 0.4f), Vec3(0, 2, 0), 50, 40);
+  TestMesh mesh(t);
+  KdTree<CpuBackend> with, without;
+  ZhouBuilder<CpuBackend> builder;
+  builder.Build(mesh.View(), &with);
+  builder.shape_statistics = false;
+  builder.Build(mesh.View(), &without);
+  ASSERT_EQ(with.nodes.size(), without.nodes.size());
+  for (size_t i = 0; i < with.nodes.size(); ++i) {
+    ASSERT_EQ(with.nodes[i].bits, without.nodes[i].bits) << "node " << i;
+    ASSERT_EQ(with.nodes[i].data, without.nodes[i].data) << "node " << i;
+  }
+  EXPECT_TRUE(with.indices == without.indices);
+  EXPECT_EQ(without.stats.nodes, uint32_t(with.nodes.size()));
+  EXPECT_EQ(without.stats.small_roots, with.stats.small_roots);
+  EXPECT_GT(with.stats.sah_cost, 0);
+  EXPECT_GT(with.stats.leaves, 0u);
+  EXPECT_EQ(without.stats.sah_cost, 0);
+  EXPECT_EQ(without.stats.leaves, 0u);
+  EXPECT_EQ(without.stats.references, 0u);
+}
+
 TEST(KdTree, RebuildReusesBuffersAndGivesTheSameTree) {
   Triangles t;
   AddGrid(&t, Vec3(-1, 0, 0), Vec3(2, 0, 0.5f), Vec3(0, 2, 0), 80, 80);
