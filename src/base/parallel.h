@@ -47,7 +47,7 @@ void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2)
   if (n <= 0) return;
   if constexpr (B::kKind == BackendKind::kCpu) {
     // Work items differ in cost (a ray through glass, a small root of a dense cloth), so chunks
-    // go to whichever thread is free, large ones first; a single item needs no team.
+    // go to whichever thread is free, large ones first.
 #pragma omp parallel for schedule(guided) if (n >= team_from)
     for (int64_t i = 0; i < n; ++i) f(i);
   } else {
