@@ -262,6 +262,30 @@ struct Mailbox {
   }
 };
 
+// The leaf step of IntersectClosest: tests the leaf's triangles not tested before and returns the
+// closest hit so far. A functor whose call is always inlined, as the walk's: a lambda there is
+// inlined or not at the compiler's choice, which changed with unrelated code in the same unit
+// (docs/kdtree.md, "Traversal").
+template <class L>
+struct ClosestLeaf {
+  const L& leaf_tris;
+  const WatertightRay& ray;
+  float tmin;
+  Hit* hit;
+  Mailbox* tested;
+  TraversalCounters* counters;
+  SHEER_CPU_GPU SHEER_INLINE float operator()(KdNode n, float, float) const {
+    uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
+    for (uint32_t k = first; k < last; ++k) {
+      const auto& tri = leaf_tris[k];
+      if (tested->Seen(tri.tri)) continue;
+      if (IntersectTriangle(ray, tri, tmin, hit)) hit->tri = tri.tri;
+    }
+    if (counters) counters->triangles += last - first;
+    return hit->t;
+  }
+};
+
 // Closest hit with t in (tmin, tmax); false where the ray hits nothing. A triangle tested once
 // is not tested again in a later leaf: its answer cannot change (the test ignores leaf bounds).
 // Inlined into every caller, so the closest hit stays in registers and a caller without
@@ -277,20 +301,8 @@ SHEER_CPU_GPU SHEER_INLINE bool IntersectClosest(const KdTreeView& tree, const L
     return false;
   }
   Mailbox tested;
-  TraverseLeaves(
-      tree, ray, tmin > 0 ? tmin : 0, tmax,
-      [&](KdNode n, float, float) {
-        // Test the leaf's triangles not tested before
-        uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
-        for (uint32_t k = first; k < last; ++k) {
-          const auto& tri = leaf_tris[k];
-          if (tested.Seen(tri.tri)) continue;
-          if (IntersectTriangle(wray, tri, tmin, hit)) hit->tri = tri.tri;
-        }
-        if (counters) counters->triangles += last - first;
-        return hit->t;
-      },
-      counters);
+  TraverseLeaves(tree, ray, tmin > 0 ? tmin : 0, tmax, ClosestLeaf<L>{leaf_tris, wray, tmin, hit, &tested, counters},
+                 counters);
   if (hit->tri == kNoTriangle) {
     hit->t = kInfinity;
     return false;
