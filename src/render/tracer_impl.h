@@ -113,7 +113,49 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
   return L;
 }
 
-// Step 1: one pinhole camera ray per pixel of the tile, path weight 1.
+// The order of a tile's camera rays: blocks of kCameraBlockSide x kCameraBlockSide pixels
+// (row-major inside a block, narrower at the image's right edge), block by block across each
+// band of kCameraBlockSide whole rows, so a run of kScatterBlock neighbouring rays is a square of
+// the image rather than a strip of one row. Pixels outside whole bands (at the ends of a tile
+// that starts or stops mid-band) keep row order. Pixel(i) is the i-th ray's pixel; every pixel of
+// [first, first + count) comes once.
+constexpr uint32_t kCameraBlockSide = 8;
+
+struct CameraOrder {
+  uint32_t first = 0, width = 1;
+  uint32_t band_begin = 0, band_end = 0;  // pixels of the whole bands: [band_begin, band_end)
+  SHEER_CPU_GPU uint32_t Pixel(uint32_t i) const {
+    uint32_t p = first + i;
+    if (p < band_begin || p >= band_end) return p;
+    constexpr uint32_t side = kCameraBlockSide;
+    uint32_t band = width * side, q = p - band_begin, k = q % band;
+    uint32_t full = width / side * side;  // columns in full-width blocks
+    uint32_t x, y;
+    if (k < full * side) {
+      uint32_t j = k % (side * side);
+      x = k / (side * side) * side + j % side;
+      y = j / side;
+    } else {  // the narrower blocks at the right edge
+      uint32_t rest = width - full, j = k - full * side;
+      x = full + j % rest;
+      y = j / rest;
+    }
+    return band_begin + q / band * band + y * width + x;
+  }
+};
+
+inline CameraOrder MakeCameraOrder(uint32_t width, uint32_t first, uint32_t count) {
+  CameraOrder o;
+  o.first = first;
+  o.width = width;
+  uint32_t band = width * kCameraBlockSide;
+  o.band_begin = (first + band - 1) / band * band;
+  o.band_end = (first + count) / band * band;
+  if (o.band_end < o.band_begin) o.band_end = o.band_begin;
+  return o;
+}
+
+// Step 1: one pinhole camera ray per pixel of the tile, in CameraOrder, path weight 1.
 template <class B>
 void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t first_pixel, uint32_t count, Vec3* origin,
                         Vec3* direction, Vec3* weight, uint32_t* pixel) {
@@ -123,8 +165,9 @@ void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t fi
   float tan_half = tanf(0.5f * camera.fov_y * kPi / 180.0f);
   float aspect = float(width) / float(height);
   Vec3 eye = camera.position;
+  CameraOrder order = MakeCameraOrder(uint32_t(width), first_pixel, count);
   ParallelFor<B>("tracer.camera_rays", count, [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t p = first_pixel + uint32_t(i);
+    uint32_t p = order.Pixel(uint32_t(i));
     float sx = (2 * (float(p % uint32_t(width)) + 0.5f) / float(width) - 1) * aspect * tan_half;
     float sy = (1 - 2 * (float(p / uint32_t(width)) + 0.5f) / float(height)) * tan_half;
     origin[i] = eye;
@@ -231,7 +274,7 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
   });
 }
 
-// Writes the compacted spawned rays as the next level, in parent order (so pixels stay sorted).
+// Writes the compacted spawned rays as the next level, in parent order (so each pixel's rays stay together).
 template <class B>
 void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t next, uint32_t count,
                  const uint32_t* candidate, Vec3* origin, Vec3* direction, Vec3* weight, uint32_t* pixel,
@@ -275,7 +318,7 @@ void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const Triangle
   });
 }
 
-// Step 6 for a level above 0: its rays are sorted by pixel, so each pixel's rays form one run;
+// Step 6 for a level above 0: its rays come in parent order, so each pixel's rays form one run;
 // the runs are summed in order and added to the pixel (deterministic, no atomics).
 template <class B>
 void ResolveLevel(uint32_t begin, uint32_t end, const uint32_t* pixel, const Vec3* radiance, uint32_t* run_flags,
@@ -295,11 +338,10 @@ void ResolveLevel(uint32_t begin, uint32_t end, const uint32_t* pixel, const Vec
   });
 }
 
-// Step 6 for the camera rays: one per pixel, in pixel order.
+// Step 6 for the camera rays: one per pixel, each written to its pixel.
 template <class B>
-void ResolveCameraLevel(uint32_t first_pixel, uint32_t count, const Vec3* radiance, Vec3* accum) {
-  ParallelFor<B>("tracer.resolve_camera", count,
-                 [=] SHEER_CPU_GPU(int64_t i) { accum[first_pixel + i] = radiance[i]; });
+void ResolveCameraLevel(uint32_t count, const uint32_t* pixel, const Vec3* radiance, Vec3* accum) {
+  ParallelFor<B>("tracer.resolve_camera", count, [=] SHEER_CPU_GPU(int64_t i) { accum[pixel[i]] = radiance[i]; });
 }
 
 // Scales by the exposure; a pixel that is not finite (a bug upstream) is counted and set to 0.
@@ -421,10 +463,10 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
                Data(radiance_));
   auto t2 = Clock::now();
 
-  // Sum the levels into the pixels: level 0 has one ray per pixel, in pixel order
+  // Sum the levels into the pixels: level 0 has one ray per pixel
   Vec3* accum = Data(accum_);
   const Vec3* radiance = Data(radiance_);
-  ResolveCameraLevel<B>(first_pixel, pixel_count, radiance, accum);
+  ResolveCameraLevel<B>(pixel_count, Data(pixel_), radiance, accum);
   if (spawn_flags_.size() < total) {
     spawn_flags_.resize(total);
     spawn_offsets_.resize(total + 1);

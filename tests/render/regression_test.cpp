@@ -118,6 +118,9 @@ TEST(FrameLoop, TilesDoNotChangeTheImage) {
   // The queues hold a tile of pixels at a time; any tile size gives the same picture.
   uint64_t rays = ExpectSettingKeepsTheImage(40, 30, [](TracerSettings* s) { s->tile_pixels = 97; });
   EXPECT_GT(rays, uint64_t(40 * 30)) << "the scene's glass, mirror and curtain spawn secondary rays";
+  // Tiles that start and stop inside bands of whole rows trace those rows in row order, the whole
+  // bands in squares (a width that is no multiple of the squares' side)
+  ExpectSettingKeepsTheImage(44, 30, [](TracerSettings* s) { s->tile_pixels = 1000; });
 }
 
 TEST(FrameLoop, ShadowCacheDoesNotChangeTheImage) {

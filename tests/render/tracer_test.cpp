@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "base/parallel.h"
 #include "bsdf/params.h"
 #include "render/renderer.h"
+#include "render/tracer_impl.h"
 
 namespace sheer {
 namespace {
@@ -223,6 +225,30 @@ TEST(Tracer, SecondaryRaysStopAtTheTraceDepth) {
     Image image = Render(scene);
     float expected = 2 - std::pow(0.5f, float(depth));
     EXPECT_NEAR(image.At(4, 4).x, expected, 1e-5f) << "depth " << depth;
+  }
+}
+
+// The camera rays' order: every pixel of a tile once, for any width and any tile, and a run of
+// 64 rays inside a whole band is an 8 x 8 square of the image.
+TEST(Tracer, CameraOrderCoversEveryPixelOnceInSquares) {
+  for (uint32_t width : {1u, 7u, 8u, 20u, 44u, 320u})
+    for (uint32_t first : {0u, 5u, 8 * width, 8 * width + 3})
+      for (uint32_t count : {1u, 64u, 8 * width, 24 * width + 11, 1000u}) {
+        CameraOrder order = MakeCameraOrder(width, first, count);
+        std::vector<int> seen(count, 0);
+        for (uint32_t i = 0; i < count; ++i) {
+          uint32_t p = order.Pixel(i);
+          ASSERT_TRUE(p >= first && p < first + count) << "width " << width << " first " << first << " ray " << i;
+          seen[p - first]++;
+        }
+        for (uint32_t k = 0; k < count; ++k)
+          ASSERT_EQ(seen[k], 1) << "width " << width << " first " << first << " count " << count << " pixel " << k;
+      }
+  CameraOrder order = MakeCameraOrder(320, 0, 320 * 320);
+  for (uint32_t i = 0; i < 64; ++i) {
+    uint32_t p = order.Pixel(8 * 320 * 3 + 64 * 5 + i);  // the sixth block of the fourth band
+    EXPECT_EQ(p % 320, 40 + i % 8);
+    EXPECT_EQ(p / 320, 24 + i / 8);
   }
 }
 
