@@ -115,8 +115,8 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
 
 // The order of a tile's camera rays: blocks of kCameraBlockSide x kCameraBlockSide pixels
 // (row-major inside a block, narrower at the image's right edge), block by block across each
-// band of kCameraBlockSide whole rows, so a run of kScatterBlock neighbouring rays is a square of
-// the image rather than a strip of one row. Pixels outside whole bands (at the ends of a tile
+// band of kCameraBlockSide whole rows, so a run of kShadeRun neighbouring rays is a square of the
+// image rather than a strip of one row. Pixels outside whole bands (at the ends of a tile
 // that starts or stops mid-band) keep row order. Pixel(i) is the i-th ray's pixel; every pixel of
 // [first, first + count) comes once.
 constexpr uint32_t kCameraBlockSide = 8;
@@ -179,10 +179,12 @@ void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t fi
 
 // Rays in an order that spreads each CPU worker's chunk over the whole image (the first chunks of
 // the guided schedule hold half and a quarter of the rays), so costly regions (the curtain, the
-// window) are shared between the threads: blocks of kScatterBlock
-// neighbouring rays (kept together for coherence), the blocks visited with a stride coprime to
-// their count. RayScatter maps an index in [0, blocks * kScatterBlock) to a ray, or to n (none).
-constexpr uint32_t kScatterBlock = 64;
+// window) are shared between the threads: blocks of kScatterBlock neighbouring rays (kept
+// together, so one worker walks neighbouring nodes and leaves while they are in its caches:
+// blocks of 64 rays traced 2.5 ms and shaded 4 ms slower, docs/architecture.md), the blocks
+// visited with a stride coprime to their count. RayScatter maps an index in
+// [0, blocks * kScatterBlock) to a ray, or to n (none).
+constexpr uint32_t kScatterBlock = 1024;
 
 struct RayScatter {
   uint32_t n = 0, blocks = 0;
@@ -291,11 +293,11 @@ void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t b
   });
 }
 
-// Rays one ShadeHits iteration shades in order, carrying one ShadowCache: a block of neighbouring
-// rays on the CPU, whose workers each take many blocks; one ray on CUDA, where a thread per block
-// would leave most of the GPU idle (so no cache there: each thread's cache starts empty).
+// Rays one ShadeHits iteration shades in order, carrying one ShadowCache: one square of camera
+// rays (or their spawn) on the CPU, whose workers each take many; one ray on CUDA, where a thread
+// per run would leave most of the GPU idle (so no cache there: each thread's cache starts empty).
 template <class B>
-constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kScatterBlock : 1;
+constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kCameraBlockSide* kCameraBlockSide : 1;
 
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
