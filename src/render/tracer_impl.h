@@ -119,7 +119,7 @@ SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& 
 // image rather than a strip of one row. Pixels outside whole bands (at the ends of a tile
 // that starts or stops mid-band) keep row order. Pixel(i) is the i-th ray's pixel; every pixel of
 // [first, first + count) comes once.
-constexpr uint32_t kCameraBlockSide = 8;
+constexpr uint32_t kCameraBlockSide = 8, kCameraBlockRays = kCameraBlockSide * kCameraBlockSide;
 
 struct CameraOrder {
   uint32_t first = 0, width = 1;
@@ -132,8 +132,8 @@ struct CameraOrder {
     uint32_t full = width / side * side;  // columns in full-width blocks
     uint32_t x, y;
     if (k < full * side) {
-      uint32_t j = k % (side * side);
-      x = k / (side * side) * side + j % side;
+      uint32_t j = k % kCameraBlockRays;
+      x = k / kCameraBlockRays * side + j % side;
       y = j / side;
     } else {  // the narrower blocks at the right edge
       uint32_t rest = width - full, j = k - full * side;
@@ -276,7 +276,7 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
   });
 }
 
-// Writes the compacted spawned rays as the next level, in parent order (so each pixel's rays stay together).
+// Writes the compacted spawned rays as the next level, in parent order (each pixel's rays stay together).
 template <class B>
 void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t next, uint32_t count,
                  const uint32_t* candidate, Vec3* origin, Vec3* direction, Vec3* weight, uint32_t* pixel,
@@ -297,7 +297,7 @@ void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t b
 // rays (or their spawn) on the CPU, whose workers each take many; one ray on CUDA, where a thread
 // per run would leave most of the GPU idle (so no cache there: each thread's cache starts empty).
 template <class B>
-constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kCameraBlockSide* kCameraBlockSide : 1;
+constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kCameraBlockRays : 1;
 
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
