@@ -181,7 +181,7 @@ void GenerateCameraRays(const Camera& camera, int width, int height, uint32_t fi
 // the guided schedule hold half and a quarter of the rays), so costly regions (the curtain, the
 // window) are shared between the threads: blocks of kScatterBlock neighbouring rays (kept
 // together, so one worker walks neighbouring nodes and leaves while they are in its caches:
-// blocks of 64 rays traced 2.5 ms and shaded 4 ms slower, docs/architecture.md), the blocks
+// blocks of 64 rays traced 2.5 ms and shaded 3 ms slower, docs/architecture.md), the blocks
 // visited with a stride coprime to their count. RayScatter maps an index in
 // [0, blocks * kScatterBlock) to a ray, or to n (none).
 constexpr uint32_t kScatterBlock = 1024;
