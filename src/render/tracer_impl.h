@@ -9,6 +9,7 @@
 
 #include "base/compact.h"
 #include "bsdf/bsdf.h"
+#include "kdtree/packet.h"
 #include "render/tracer.h"
 
 namespace sheer {
@@ -214,10 +215,22 @@ inline RayScatter MakeRayScatter(uint32_t n) {
   return s;
 }
 
-// Step 2: the closest hit of every ray of a level.
+// Step 2 for rays that share their origin, on the CPU: packets of kPacketRays neighbouring rays
+// walked together (kdtree/packet.h), the same hits as one by one (trace_packets.cpp).
+void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin,
+                              uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit);
+
+// Step 2: the closest hit of every ray of a level. The camera rays (shared_origin) go in packets
+// on the CPU; on CUDA each thread walks one ray.
 template <class B>
 void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
-                const Vec3* origin, const Vec3* direction, Hit* hit) {
+                const Vec3* origin, const Vec3* direction, Hit* hit, bool shared_origin) {
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    if (shared_origin) {
+      TraceSharedOriginPackets(tree, leaf_tris, begin, end, origin, direction, hit);
+      return;
+    }
+  }
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<B>("tracer.trace", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t k = scatter(i);
@@ -435,7 +448,7 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   level_begin_.assign({0u, pixel_count});
   for (int level = 0;; ++level) {
     uint32_t begin = level_begin_[level], end = level_begin_[level + 1];
-    TraceLevel<B>(tree, leaf_tris, begin, end, Data(origin_), Data(direction_), Data(hit_));
+    TraceLevel<B>(tree, leaf_tris, begin, end, Data(origin_), Data(direction_), Data(hit_), level == 0);
     if (level >= settings.trace_depth || end == begin) break;
     uint32_t candidates = 2 * (end - begin);
     if (spawn_flags_.size() < candidates) {

@@ -7,6 +7,7 @@
 
 #include "base/parallel.h"
 #include "bsdf/params.h"
+#include "kdtree/synthetic.h"
 #include "render/renderer.h"
 #include "render/tracer_impl.h"
 
@@ -250,6 +251,40 @@ TEST(Tracer, CameraOrderCoversEveryPixelOnceInSquares) {
     EXPECT_EQ(p % 320, 40 + i % 8);
     EXPECT_EQ(p / 320, 24 + i / 8);
   }
+}
+
+// The camera level's packets: over several scatter blocks, a short packet at the end and a
+// packet with one ray from elsewhere (traced one by one), every ray gets IntersectClosest's hit.
+TEST(Tracer, CameraPacketsGiveEveryRayItsOwnHit) {
+  Triangles t = SyntheticScene("soup");
+  AddGrid(&t, Vec3(-2, -2, -1), Vec3(4, 0, 0), Vec3(0, 4, 0), 32, 32);
+  TriangleBuffers<CpuBackend> buffers;
+  buffers.Upload(t);
+  KdTree<CpuBackend> tree;
+  ZhouBuilder<CpuBackend> builder;
+  builder.Build(buffers.View(), &tree);
+  thrust::host_vector<LeafTriangle> leaf_tris(tree.View().index_count);
+  GatherLeafTriangles<CpuBackend>(tree.View(), buffers.View(), tree.View().index_count, Data(leaf_tris));
+  GatheredLeafTriangles leaves{Data(leaf_tris)};
+  const uint32_t width = 61, height = 47, n = width * height;  // 2867 rays: three blocks, a short packet
+  std::vector<Vec3> origin(n, Vec3(0.1f, 0.2f, 4.0f)), direction(n);
+  for (uint32_t i = 0; i < n; ++i)
+    direction[i] =
+        Normalize(Vec3((float(i % width) / width - 0.5f) * 0.9f, (float(i / width) / height - 0.5f) * 0.9f, -1));
+  origin[1030] = Vec3(0.1f, 0.25f, 4.0f);
+  std::vector<Hit> hit(n);
+  TraceSharedOriginPackets(tree.View(), leaves, 0, n, origin.data(), direction.data(), hit.data());
+  int hits = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    Hit single;
+    IntersectClosest(tree.View(), leaves, Ray{origin[i], direction[i]}, 0.0f, kInfinity, &single);
+    ASSERT_EQ(hit[i].tri, single.tri) << "ray " << i;
+    ASSERT_EQ(hit[i].t, single.t) << "ray " << i;
+    ASSERT_EQ(hit[i].u, single.u) << "ray " << i;
+    ASSERT_EQ(hit[i].v, single.v) << "ray " << i;
+    hits += single.tri != kNoTriangle;
+  }
+  EXPECT_GT(hits, int(n) / 2);
 }
 
 TEST(Tracer, ImageIsTheSameForAnyThreadCountAndRun) {

@@ -1,0 +1,143 @@
+// Packets of rays from one origin (kdtree/packet.h): the hits of the walk together are those of
+// the rays one by one, bit for bit, and the packets the walk cannot take are refused.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kdtree/packet.h"
+#include "kdtree_test_util.h"
+#include "scene/load.h"
+
+namespace sheer::test {
+namespace {
+
+struct PacketScene {
+  std::unique_ptr<TestMesh> mesh;
+  KdTree<CpuBackend> tree;
+  thrust::host_vector<LeafTriangle> leaf_tris;
+  explicit PacketScene(const Triangles& t) : mesh(std::make_unique<TestMesh>(t)) {
+    ZhouBuilder<CpuBackend> builder;
+    builder.Build(mesh->View(), &tree);
+    leaf_tris.resize(tree.View().index_count);
+    GatherLeafTriangles<CpuBackend>(tree.View(), mesh->View(), tree.View().index_count, Data(leaf_tris));
+  }
+  GatheredLeafTriangles Leaves() const { return GatheredLeafTriangles{Data(leaf_tris)}; }
+};
+
+bool SameHit(const Hit& a, const Hit& b) {
+  return std::memcmp(&a.t, &b.t, sizeof(float)) == 0 && std::memcmp(&a.u, &b.u, sizeof(float)) == 0 &&
+         std::memcmp(&a.v, &b.v, sizeof(float)) == 0 && a.tri == b.tri;
+}
+
+std::string Describe(const Ray& r, const Hit& packet, const Hit& single) {
+  return "ray d=(" + std::to_string(r.d.x) + "," + std::to_string(r.d.y) + "," + std::to_string(r.d.z) +
+         "): packet tri " + std::to_string(int(packet.tri)) + " t " + std::to_string(packet.t) + ", single tri " +
+         std::to_string(int(single.tri)) + " t " + std::to_string(single.t);
+}
+
+struct PacketCheck {
+  int packets = 0, walked = 0, hits = 0, mismatches = 0;
+  std::string first;
+};
+
+// A pinhole image of size x size pixels from eye toward target, in packets of four neighbouring
+// pixels of a row, each packet's hits against IntersectClosest's.
+PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int size) {
+  PacketCheck c;
+  Vec3 forward = Normalize(target - eye);
+  Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+  Vec3 up = Cross(right, forward);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; x += kPacketRays) {
+      Ray rays[kPacketRays];
+      for (int l = 0; l < kPacketRays; ++l) {
+        float sx = 2 * (float(x + l) + 0.5f) / float(size) - 1, sy = 1 - 2 * (float(y) + 0.5f) / float(size);
+        rays[l] = Ray{eye, Normalize(forward + right * (0.7f * sx) + up * (0.7f * sy))};
+      }
+      Hit packet[kPacketRays];
+      c.packets++;
+      if (!IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, packet)) continue;
+      c.walked++;
+      for (int l = 0; l < kPacketRays; ++l) {
+        Hit single;
+        IntersectClosest(s.tree.View(), s.Leaves(), rays[l], 0.0f, kInfinity, &single);
+        c.hits += single.tri != kNoTriangle;
+        if (!SameHit(packet[l], single) && c.mismatches++ == 0) c.first = Describe(rays[l], packet[l], single);
+      }
+    }
+  return c;
+}
+
+Triangles DefaultRoomWithSheet() {
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  Triangles t = scene.triangles;
+  AddGrid(&t, Vec3(-1.1f, 0.3f, -0.15f), Vec3(2.2f, 0, 0.05f), Vec3(0, 2.15f, 0), 100, 64);
+  return t;
+}
+
+// Every synthetic scene and the default room with a curtain-sized sheet, seen from outside and
+// from inside: the packets' hits are the single rays' hits, and nearly every packet is walked
+// together (a packet is refused only where the eye lies on a split plane the walk meets).
+TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
+  std::vector<std::pair<std::string, Triangles>> scenes;
+  for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
+  scenes.emplace_back("default room", DefaultRoomWithSheet());
+  for (const auto& [name, triangles] : scenes) {
+    PacketScene s(triangles);
+    Aabb b = s.tree.View().bounds;
+    Vec3 centre = b.Center();
+    float r = MaxComponent(b.Extent());
+    const Vec3 eyes[] = {centre + Vec3(0.13f, 0.21f, 1.3f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
+                         centre + Vec3(0.071f, 0.033f, 0.19f) * r};
+    for (const Vec3& eye : eyes) {
+      PacketCheck c = CheckCameraPackets(s, eye, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 64);
+      EXPECT_EQ(c.mismatches, 0) << name << ": " << c.first;
+      EXPECT_GT(c.walked, c.packets * 9 / 10) << name << ": packets refused";
+      EXPECT_GT(c.hits, 0) << name;
+    }
+  }
+}
+
+// The eye on the root's split plane: the children's order would depend on each ray's direction,
+// so the walk refuses the packet (the caller traces its rays one by one).
+TEST(Packet, EyeOnASplitPlaneIsRefused) {
+  Triangles t;
+  AddGrid(&t, Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), 16, 16);
+  AddGrid(&t, Vec3(-1, 0, -1), Vec3(2, 0, 0), Vec3(0, 0, 2), 16, 16);
+  PacketScene s(t);
+  KdNode root = s.tree.nodes[0];
+  ASSERT_FALSE(root.IsLeaf());
+  Vec3 eye(0.3f, 0.4f, 2.0f);
+  eye[root.Axis()] = root.Split();
+  Ray rays[kPacketRays];
+  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{eye, Normalize(Vec3(0.1f * float(l) - 0.15f, -0.2f, -1))};
+  Hit hits[kPacketRays];
+  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, hits));
+}
+
+// Rays that do not share their origin, or a zero direction, are refused too.
+TEST(Packet, DifferentOriginsAndZeroDirectionsAreRefused) {
+  Triangles t;
+  AddGrid(&t, Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), 8, 8);
+  PacketScene s(t);
+  Ray rays[kPacketRays];
+  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{Vec3(0.01f, 0.02f, 3), Normalize(Vec3(0.05f * float(l), 0, -1))};
+  Hit hits[kPacketRays];
+  ASSERT_TRUE(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, hits));
+  for (int l = 0; l < kPacketRays; ++l) EXPECT_NE(hits[l].tri, kNoTriangle);
+  Ray moved[kPacketRays];
+  std::copy(rays, rays + kPacketRays, moved);
+  moved[2].o.x += 1e-3f;
+  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, hits));
+  std::copy(rays, rays + kPacketRays, moved);
+  moved[3].d = Vec3(0.0f);
+  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, hits));
+}
+
+}  // namespace
+}  // namespace sheer::test
