@@ -1,7 +1,23 @@
-// The camera rays' trace on the CPU: packets of neighbouring rays from the eye (kdtree/packet.h).
+// The CPU's closest-hit queries in packets of neighbouring rays from one origin (kdtree/packet.h).
 #include "render/tracer_impl.h"
 
 namespace sheer {
+
+namespace {
+
+// The closest hits of up to kPacketRays rays with t in (0, tmax[l]) (tmax null: unbounded):
+// walked together where the packet walk takes them (a full, unbounded packet from one origin),
+// else one by one. The hits are the same either way.
+void ClosestHits(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, const Ray* rays, const float* tmax,
+                 int count, Hit* hits) {
+  bool unbounded = count == kPacketRays;
+  for (int l = 0; tmax && l < count; ++l) unbounded = unbounded && tmax[l] == kInfinity;
+  if (unbounded && IntersectClosestPacket(tree, leaf_tris, rays, hits)) return;
+  for (int l = 0; l < count; ++l)
+    IntersectClosest(tree, leaf_tris, rays[l], 0.0f, tmax ? tmax[l] : kInfinity, &hits[l]);
+}
+
+}  // namespace
 
 void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit) {
@@ -20,16 +36,21 @@ void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangle
       rays[count] = Ray{origin[r[count]], direction[r[count]]};
     }
     Hit hits[kPacketRays];
-    if (count == kPacketRays && IntersectClosestPacket(tree, leaf_tris, rays, hits)) {
-      for (int l = 0; l < kPacketRays; ++l) hit[r[l]] = hits[l];
-      return;
-    }
-    // A short packet at the end, or one the walk cannot take together: one ray at a time
-    for (int l = 0; l < count; ++l) {
-      Hit h;
-      IntersectClosest(tree, leaf_tris, rays[l], 0.0f, kInfinity, &h);
-      hit[r[l]] = h;
-    }
+    ClosestHits(tree, leaf_tris, rays, nullptr, count, hits);
+    for (int l = 0; l < count; ++l) hit[r[l]] = hits[l];
+  });
+}
+
+void TraceDistancesInPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count,
+                             const Vec3* origin, const Vec3* direction, const float* tmax, float* t) {
+  ParallelFor<CpuBackend>("tracer.trace_batch", (int64_t(count) + kPacketRays - 1) / kPacketRays, [=](int64_t i) {
+    uint32_t first = uint32_t(i) * kPacketRays;
+    int n = int(std::min<uint32_t>(kPacketRays, count - first));
+    Ray rays[kPacketRays];
+    for (int l = 0; l < n; ++l) rays[l] = Ray{origin[first + l], direction[first + l]};
+    Hit hits[kPacketRays];
+    ClosestHits(tree, leaf_tris, rays, tmax + first, n, hits);
+    for (int l = 0; l < n; ++l) t[first + l] = hits[l].tri != kNoTriangle ? hits[l].t : kInfinity;
   });
 }
 

@@ -242,10 +242,19 @@ void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, 
   });
 }
 
+// TraceDistances on the CPU: runs of four rays from one origin (the camera rays of a captured
+// frame) in packets, as the tracer walks them (trace_packets.cpp).
+void TraceDistancesInPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count,
+                             const Vec3* origin, const Vec3* direction, const float* tmax, float* t);
+
 // Closest-hit distances of a batch of rays (kInfinity for a miss).
 template <class B>
 void TraceDistances(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* origin,
                     const Vec3* direction, const float* tmax, float* t) {
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    TraceDistancesInPackets(tree, leaf_tris, count, origin, direction, tmax, t);
+    return;
+  }
   ParallelFor<B>("tracer.trace_batch", count, [=] SHEER_CPU_GPU(int64_t i) {
     Hit h;
     bool hit = IntersectClosest(tree, leaf_tris, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &h);

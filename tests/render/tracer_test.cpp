@@ -254,7 +254,8 @@ TEST(Tracer, CameraOrderCoversEveryPixelOnceInSquares) {
 }
 
 // The camera level's packets: over several scatter blocks, a short packet at the end and a
-// packet with one ray from elsewhere (traced one by one), every ray gets IntersectClosest's hit.
+// packet with one ray from elsewhere (traced one by one), every ray gets IntersectClosest's hit;
+// and a batch's distances, bounded or not, are IntersectClosest's.
 TEST(Tracer, CameraPacketsGiveEveryRayItsOwnHit) {
   Triangles t = SyntheticScene("soup");
   AddGrid(&t, Vec3(-2, -2, -1), Vec3(4, 0, 0), Vec3(0, 4, 0), 32, 32);
@@ -285,6 +286,15 @@ TEST(Tracer, CameraPacketsGiveEveryRayItsOwnHit) {
     hits += single.tri != kNoTriangle;
   }
   EXPECT_GT(hits, int(n) / 2);
+  // The same rays as a batch of distances, some of them bounded (those go one by one)
+  std::vector<float> tmax(n, kInfinity), distance(n);
+  for (uint32_t i = 0; i < n; i += 7) tmax[i] = 4.5f;
+  TraceDistancesInPackets(tree.View(), leaves, n, origin.data(), direction.data(), tmax.data(), distance.data());
+  for (uint32_t i = 0; i < n; ++i) {
+    Hit single;
+    bool found = IntersectClosest(tree.View(), leaves, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &single);
+    ASSERT_EQ(distance[i], found ? single.t : kInfinity) << "ray " << i;
+  }
 }
 
 TEST(Tracer, ImageIsTheSameForAnyThreadCountAndRun) {
