@@ -151,16 +151,14 @@ bool WalkPacket(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, 
       int far_lanes = lanes & Bits(far_only);
       int both = lanes & ~Bits(Or(near_only, far_only, _mm_cmpeq_ps(d, zero)));
       int near_lanes = lanes & ~far_lanes;
-      if (near_lanes == 0) {
-        node = far_child;
+      if (near_lanes == 0 || (far_lanes | both) == 0) {  // one child for every lane, intervals as they are
+        node = near_lanes == 0 ? far_child : near_child;
         continue;
       }
       Lanes both_mask = MaskOf(both);
       Lanes clipped = Select(_mm_cmpgt_ps(t_split, t1), t1, t_split);
-      if (far_lanes | both) {
-        Lanes far_t0 = Select(_mm_cmplt_ps(t_split, t0), t0, clipped);
-        stack[sp++] = {far_child, far_lanes | both, Select(both_mask, far_t0, t0), t1};
-      }
+      Lanes far_t0 = Select(_mm_cmplt_ps(t_split, t0), t0, clipped);
+      stack[sp++] = {far_child, far_lanes | both, Select(both_mask, far_t0, t0), t1};
       t1 = Select(both_mask, clipped, t1);
       node = near_child;
       lanes = near_lanes;
