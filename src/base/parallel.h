@@ -55,6 +55,20 @@ void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2)
   }
 }
 
+// ParallelFor for items of equal cost in a loop run hundreds of times a frame (the cloth's
+// substeps): on the CPU one even share of [0, n) per thread, since handing out guided chunks
+// costs more there than any imbalance.
+template <class B, class F>
+void ParallelForEven(const char* description, int64_t n, F f) {
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    if (n <= 0) return;
+#pragma omp parallel for schedule(static)
+    for (int64_t i = 0; i < n; ++i) f(i);
+  } else {
+    ParallelFor<B>(description, n, f);
+  }
+}
+
 // Sets the number of CPU worker threads (0: all cores). Returns the count now in use.
 int SetThreadCount(int threads);
 int ThreadCount();

@@ -299,7 +299,7 @@ void Gusts(const ClothConfig g, float* air_speed, float time) {
 // triangles, four particles) per work item.
 template <class B>
 void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force) {
-  ParallelFor<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
+  ParallelForEven<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
     int cell = int(i), r = int(g.by_cells.Quotient(uint32_t(cell))), c = cell - r * (g.nx - 1);
     int i00 = g.Index(c, r), i01 = i00 + g.nx, i10 = i00 + 1, i11 = i01 + 1;
     Vec3 x00 = x[i00], x01 = x[i01], x10 = x[i10], x11 = x[i11];
@@ -319,7 +319,7 @@ template <class B>
 void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
   const EdgeColour& first = p.colour[0];
   if (p.by_column) {
-    ParallelFor<B>("cloth.distance_columns", first.nc, [=] SHEER_CPU_GPU(int64_t i) {
+    ParallelForEven<B>("cloth.distance_columns", first.nc, [=] SHEER_CPU_GPU(int64_t i) {
       int c = first.c0 + first.c_step * int(i);
       for (int k = 0; k < p.count; ++k) {
         const EdgeColour& e = p.colour[k];
@@ -333,7 +333,7 @@ void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint
     return;
   }
   int runs = (first.nc + p.run - 1) / p.run;
-  ParallelFor<B>("cloth.distance_rows", int64_t(first.nr) * runs, [=] SHEER_CPU_GPU(int64_t i) {
+  ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs, [=] SHEER_CPU_GPU(int64_t i) {
     int row = int(i) / runs, first_j = (int(i) - row * runs) * p.run;
     int r = first.r0 + first.r_step * row;
     if (extra & kPredict)
@@ -358,7 +358,7 @@ void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint
 // when the aerodynamics have just been updated.
 template <class B>
 void Predict(const ClothConfig g, const ClothState s, bool gather) {
-  ParallelFor<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+  ParallelForEven<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
     int c, r;
     g.Particle(i, &c, &r);
     if (gather) s.force[i] = GatherForce(g, s.triangle_force, c, r);
@@ -383,7 +383,7 @@ void SlideRings(const ClothConfig g, Vec3* x) {
 // Finish every particle (where the last solver pass could not).
 template <class B>
 void Finish(const ClothConfig g, const ClothState s) {
-  ParallelFor<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+  ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
     int c, r;
     g.Particle(i, &c, &r);
     FinishParticle(g, s, int(i), c, r);

@@ -15,6 +15,18 @@ TEST(Parallel, ParallelForVisitsEveryIndexOnce) {
   for (int i = 0; i < n; ++i) ASSERT_EQ(visits[i], 1) << "index " << i;
 }
 
+TEST(Parallel, ParallelForEvenVisitsEveryIndexOnce) {
+  for (int threads : {1, 2, 3})
+    for (int n : {0, 1, 7, 6400, 100003}) {
+      SetThreadCount(threads);
+      std::vector<int> visits(size_t(n), 0);
+      int* p = visits.data();
+      ParallelForEven<CpuBackend>("test.visit_even", n, [=](int64_t i) { p[i] += 1; });
+      for (int i = 0; i < n; ++i) ASSERT_EQ(visits[size_t(i)], 1) << "index " << i << " of " << n;
+    }
+  SetThreadCount(0);
+}
+
 TEST(Parallel, CompactIndicesKeepsFlaggedInOrder) {
   for (uint32_t n : {0u, 1u, 7u, 1000u, 65537u}) {
     Rng rng(n);
