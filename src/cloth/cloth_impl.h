@@ -313,11 +313,56 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
   });
 }
 
+// SolveFreeRun as the row passes call it; the CPU's passes call a version in lanes (lanes.cpp).
+struct FreeRuns {
+  SHEER_CPU_GPU void operator()(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
+    SolveFreeRun(x, e, offset, a, stride, count);
+  }
+};
+
+// Work item i of a row pass (a run of p.run constraints of one row, `runs` per row): predicts the
+// row's particles first where asked, then solves the pass's colours in order, the free runs with
+// free_run(x, colour, offset, a, stride, count).
+template <class F>
+SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothState& s, const ColourPass& p,
+                                             uint32_t extra, int i, int runs, F free_run) {
+  const EdgeColour& first = p.colour[0];
+  int row = i / runs, first_j = (i - row * runs) * p.run;
+  int r = first.r0 + first.r_step * row;
+  if (extra & kPredict)
+    for (int c = 0; c < g.nx; ++c) {
+      int particle = g.Index(c, r);
+      if (extra & kGather) s.force[particle] = GatherForce(g, s.triangle_force, c, r);
+      PredictParticle(g, s, particle, r);
+    }
+  for (int k = 0; k < p.count; ++k) {
+    const EdgeColour& e = p.colour[k];
+    int a = g.Index(e.c0 + e.c_step * first_j, r), count = e.nc - first_j < p.run ? e.nc - first_j : p.run;
+    if (r > 0) {
+      free_run(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
+      continue;
+    }
+    for (int j = 0; j < count; ++j, a += e.c_step) SolveRodDistance(g, s.x, e, a);
+  }
+}
+
+// A row pass on the CPU (lanes.cpp): SolveRowItem with the runs of consecutive constraints (the
+// shear colours') four at a time in the lanes of one register. False where the target has no SSE2.
+bool SolveRowPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra);
+
+// A column pass on the CPU with SSE2 (lanes.cpp): four neighbouring columns' constraints in
+// the lanes of one register, the same operations per column as SolvePass's. False, with nothing
+// done, where the target has no SSE2 or the pass's colours are not over consecutive columns.
+bool SolveColumnPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra);
+
 // One pass of distance constraints (ColourPass). A row pass with kPredict must cover every row in
 // whole rows, a column pass with kFinish every column.
 template <class B>
 void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
   const EdgeColour& first = p.colour[0];
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    if (p.by_column ? SolveColumnPassInLanes(g, s, p, extra) : SolveRowPassInLanes(g, s, p, extra)) return;
+  }
   if (p.by_column) {
     ParallelForEven<B>("cloth.distance_columns", first.nc, [=] SHEER_CPU_GPU(int64_t i) {
       int c = first.c0 + first.c_step * int(i);
@@ -333,25 +378,8 @@ void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint
     return;
   }
   int runs = (first.nc + p.run - 1) / p.run;
-  ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs, [=] SHEER_CPU_GPU(int64_t i) {
-    int row = int(i) / runs, first_j = (int(i) - row * runs) * p.run;
-    int r = first.r0 + first.r_step * row;
-    if (extra & kPredict)
-      for (int c = 0; c < g.nx; ++c) {
-        int particle = g.Index(c, r);
-        if (extra & kGather) s.force[particle] = GatherForce(g, s.triangle_force, c, r);
-        PredictParticle(g, s, particle, r);
-      }
-    for (int k = 0; k < p.count; ++k) {
-      const EdgeColour& e = p.colour[k];
-      int a = g.Index(e.c0 + e.c_step * first_j, r), count = e.nc - first_j < p.run ? e.nc - first_j : p.run;
-      if (r > 0) {
-        SolveFreeRun(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
-        continue;
-      }
-      for (int j = 0; j < count; ++j, a += e.c_step) SolveRodDistance(g, s.x, e, a);
-    }
-  });
+  ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs,
+                     [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, FreeRuns{}); });
 }
 
 // Predict every particle (where the first solver pass does not), after gathering the forces

@@ -30,6 +30,55 @@ std::vector<Vec3> SolveOnce(const Scene& scene, bool fuse, int* pass_count) {
   return x;
 }
 
+// The reference: every colour in order, its constraints one after another on one thread, with
+// the scalar constraint functions (a colour's constraints share no particle, so their order
+// within it does not matter).
+std::vector<Vec3> SolveSequentially(const Scene& scene) {
+  ClothSimulation<CpuBackend> cloth;
+  cloth.Init(scene);
+  const ClothConfig& g = cloth.Config();
+  std::vector<Vec3> x = cloth.Positions();
+  Rng rng(7);
+  for (size_t i = size_t(g.nx); i < x.size(); ++i)
+    x[i] = x[i] + Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * (0.5f * g.dx);
+  float h = float(kClothStep / g.substeps);
+  cloth::EdgeColour colours[cloth::kMaxColours];
+  int colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
+  for (int k = 0; k < colour_count; ++k) {
+    const cloth::EdgeColour& e = colours[k];
+    for (int q = 0; q < e.nr; ++q)
+      for (int j = 0; j < e.nc; ++j) {
+        int r = e.r0 + q * e.r_step, a = g.Index(e.c0 + j * e.c_step, r);
+        if (r == 0)
+          cloth::SolveRodDistance(g, x.data(), e, a);
+        else
+          cloth::SolveFreeDistance(x.data(), a, a + e.dc + e.dr * g.nx, e.rest, e.k);
+      }
+  }
+  return x;
+}
+
+// The CPU's passes (four constraints or columns at a time in SSE lanes) against the reference,
+// fused and one pass per colour.
+TEST(ClothPasses, PassesGiveTheSamePositionsAsEveryConstraintInTurn) {
+  for (int columns : {2, 5, 37, 100})
+    for (bool rings : {false, true}) {
+      Scene scene;
+      scene.curtain.enabled = true;
+      scene.curtain.columns = columns;
+      scene.curtain.rows = 23;
+      scene.curtain.sliding_rings = rings;
+      std::vector<Vec3> reference = SolveSequentially(scene);
+      for (bool fuse : {true, false}) {
+        int passes = 0;
+        std::vector<Vec3> x = SolveOnce(scene, fuse, &passes);
+        ASSERT_EQ(x.size(), reference.size());
+        for (size_t i = 0; i < x.size(); ++i)
+          ASSERT_EQ(x[i], reference[i]) << "particle " << i << " columns " << columns << " fused " << fuse;
+      }
+    }
+}
+
 TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
   for (bool rings : {false, true}) {
     Scene scene;

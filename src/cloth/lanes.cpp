@@ -1,0 +1,123 @@
+// The cloth's constraint passes on the CPU with SSE2 lanes: four neighbouring columns, or four
+// consecutive constraints of a row, at once (the same operations per constraint as the scalar
+// passes, so the same positions bit for bit).
+#include "cloth/cloth_impl.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace sheer {
+namespace cloth {
+
+#if defined(__SSE2__)
+namespace {
+
+// Four consecutive particles, by axis.
+struct Particles4 {
+  __m128 x, y, z;
+};
+
+// x[i .. i + 4) from their 12 consecutive floats (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3).
+Particles4 Load4(const Vec3* x, int i) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(float), "particles are packed");
+  const float* f = &x[i].x;
+  __m128 m0 = _mm_loadu_ps(f), m1 = _mm_loadu_ps(f + 4), m2 = _mm_loadu_ps(f + 8);
+  __m128 x2y2x3y3 = _mm_shuffle_ps(m1, m2, _MM_SHUFFLE(2, 1, 3, 2));
+  __m128 y0z0y1z1 = _mm_shuffle_ps(m0, m1, _MM_SHUFFLE(1, 0, 2, 1));
+  return {_mm_shuffle_ps(m0, x2y2x3y3, _MM_SHUFFLE(2, 0, 3, 0)),
+          _mm_shuffle_ps(y0z0y1z1, x2y2x3y3, _MM_SHUFFLE(3, 1, 2, 0)),
+          _mm_shuffle_ps(y0z0y1z1, m2, _MM_SHUFFLE(3, 0, 3, 1))};
+}
+
+void Store4(Vec3* x, int i, const Particles4& p) {
+  float* f = &x[i].x;
+  __m128 xy01 = _mm_unpacklo_ps(p.x, p.y), xy23 = _mm_unpackhi_ps(p.x, p.y);
+  __m128 z01xy1 = _mm_shuffle_ps(p.z, xy01, _MM_SHUFFLE(3, 2, 1, 0));  // z0 z1 x1 y1
+  __m128 z23xy3 = _mm_shuffle_ps(p.z, xy23, _MM_SHUFFLE(3, 2, 3, 2));  // z2 z3 x3 y3
+  _mm_storeu_ps(f, _mm_shuffle_ps(xy01, z01xy1, _MM_SHUFFLE(2, 0, 1, 0)));
+  _mm_storeu_ps(f + 4, _mm_shuffle_ps(z01xy1, xy23, _MM_SHUFFLE(1, 0, 1, 3)));
+  _mm_storeu_ps(f + 8, _mm_shuffle_ps(z23xy3, z23xy3, _MM_SHUFFLE(1, 3, 2, 0)));
+}
+
+__m128 Select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
+
+// SolveFreeDistance for particles a + l and a + l + offset, l = 0 .. 3, with its operations lane
+// by lane (a lane whose particles coincide keeps them).
+void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
+  Particles4 pa = Load4(x, a), pb = Load4(x, a + offset);
+  __m128 dx = _mm_sub_ps(pa.x, pb.x), dy = _mm_sub_ps(pa.y, pb.y), dz = _mm_sub_ps(pa.z, pb.z);
+  __m128 l2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+  __m128 apart = _mm_cmpnlt_ps(l2, _mm_set1_ps(1e-18f));
+  __m128 l = _mm_sqrt_ps(l2);
+  __m128 s = _mm_div_ps(_mm_mul_ps(_mm_set1_ps(k), _mm_sub_ps(_mm_set1_ps(rest), l)), l);
+  __m128 sx = _mm_mul_ps(dx, s), sy = _mm_mul_ps(dy, s), sz = _mm_mul_ps(dz, s);
+  Store4(x, a,
+         {Select(apart, _mm_add_ps(pa.x, sx), pa.x), Select(apart, _mm_add_ps(pa.y, sy), pa.y),
+          Select(apart, _mm_add_ps(pa.z, sz), pa.z)});
+  Store4(x, a + offset,
+         {Select(apart, _mm_sub_ps(pb.x, sx), pb.x), Select(apart, _mm_sub_ps(pb.y, sy), pb.y),
+          Select(apart, _mm_sub_ps(pb.z, sz), pb.z)});
+}
+
+// SolveFreeRun with consecutive constraints (stride 1: a shear colour's, which share no particle)
+// four at a time.
+struct LaneFreeRuns {
+  void operator()(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
+    if (stride != 1) {
+      SolveFreeRun(x, e, offset, a, stride, count);
+      return;
+    }
+    float rest = e.rest, k = e.k;
+    int j = 0;
+    for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, rest, k);
+    SolveFreeRun(x, e, offset, a + j, 1, count - j);
+  }
+};
+
+}  // namespace
+
+bool SolveRowPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra) {
+  int runs = (p.colour[0].nc + p.run - 1) / p.run;
+  ParallelForEven<CpuBackend>("cloth.distance_rows", int64_t(p.colour[0].nr) * runs,
+                              [=](int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, LaneFreeRuns{}); });
+  return true;
+}
+
+bool SolveColumnPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra) {
+  const EdgeColour& first = p.colour[0];
+  for (int k = 0; k < p.count; ++k)
+    if (p.colour[k].c_step != 1 || p.colour[k].c0 != first.c0 || p.colour[k].nc != first.nc) return false;
+  ParallelForEven<CpuBackend>("cloth.distance_columns", (first.nc + 3) / 4, [=](int64_t i) {
+    int c0 = first.c0 + 4 * int(i), lanes = first.nc - 4 * int(i) < 4 ? first.nc - 4 * int(i) : 4;
+    for (int k = 0; k < p.count; ++k) {
+      const EdgeColour& e = p.colour[k];
+      int first_free = e.r0 == 0 ? 1 : 0;
+      if (first_free)
+        for (int l = 0; l < lanes; ++l) SolveRodDistance(g, s.x, e, g.Index(c0 + l, e.r0));
+      int a = g.Index(c0, e.r0 + first_free * e.r_step), stride = e.r_step * g.nx, offset = e.dr * g.nx;
+      int count = e.nr - first_free;
+      if (lanes == 4) {
+        float rest = e.rest, kk = e.k;
+        for (int j = 0; j < count; ++j) SolveFreeDistance4(s.x, a + j * stride, offset, rest, kk);
+      } else {
+        for (int l = 0; l < lanes; ++l) SolveFreeRun(s.x, e, offset, a + l, stride, count);
+      }
+    }
+    if (extra & kFinish)
+      for (int l = 0; l < lanes; ++l)
+        for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c0 + l, r), c0 + l, r);
+  });
+  return true;
+}
+
+#else
+
+bool SolveRowPassInLanes(const ClothConfig&, const ClothState&, const ColourPass&, uint32_t) { return false; }
+
+bool SolveColumnPassInLanes(const ClothConfig&, const ClothState&, const ColourPass&, uint32_t) { return false; }
+
+#endif
+
+}  // namespace cloth
+}  // namespace sheer
