@@ -9,53 +9,55 @@
 namespace sheer {
 namespace {
 
-// Solves every colour once over positions jittered off the rest grid, with the passes fused (the
-// CPU's schedule) or one colour per pass in short runs (the GPU's schedule).
-std::vector<Vec3> SolveOnce(const Scene& scene, bool fuse, int* pass_count) {
+// A curtain's positions jittered off the rest grid (the rod's row kept) and its constraint colours.
+struct Jittered {
   ClothSimulation<CpuBackend> cloth;
-  cloth.Init(scene);
-  const ClothConfig& g = cloth.Config();
-  std::vector<Vec3> x = cloth.Positions();
-  Rng rng(7);
-  for (size_t i = size_t(g.nx); i < x.size(); ++i)
-    x[i] = x[i] + Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * (0.5f * g.dx);
-  float h = float(kClothStep / g.substeps);
+  std::vector<Vec3> x;
   cloth::EdgeColour colours[cloth::kMaxColours];
-  int colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
+  int colour_count = 0;
+  explicit Jittered(const Scene& scene) {
+    cloth.Init(scene);
+    const ClothConfig& g = cloth.Config();
+    x = cloth.Positions();
+    Rng rng(7);
+    for (size_t i = size_t(g.nx); i < x.size(); ++i)
+      x[i] = x[i] + Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * (0.5f * g.dx);
+    float h = float(kClothStep / g.substeps);
+    colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
+  }
+};
+
+// Solves every colour once over the jittered positions, with the passes fused (the CPU's
+// schedule) or one colour per pass in short runs (the GPU's schedule).
+std::vector<Vec3> SolveOnce(const Scene& scene, bool fuse, int* pass_count) {
+  Jittered j(scene);
   cloth::ColourPass passes[cloth::kMaxColours];
-  *pass_count = cloth::ColourPasses(colours, colour_count, fuse, passes);
+  *pass_count = cloth::ColourPasses(j.colours, j.colour_count, fuse, passes);
   cloth::ClothState s{};
-  s.x = x.data();
-  for (int p = 0; p < *pass_count; ++p) cloth::SolvePass<CpuBackend>(g, s, passes[p], 0);
-  return x;
+  s.x = j.x.data();
+  for (int p = 0; p < *pass_count; ++p) cloth::SolvePass<CpuBackend>(j.cloth.Config(), s, passes[p], 0);
+  return j.x;
 }
 
 // The reference: every colour in order, its constraints one after another on one thread, with
 // the scalar constraint functions (a colour's constraints share no particle, so their order
 // within it does not matter).
 std::vector<Vec3> SolveSequentially(const Scene& scene) {
-  ClothSimulation<CpuBackend> cloth;
-  cloth.Init(scene);
-  const ClothConfig& g = cloth.Config();
-  std::vector<Vec3> x = cloth.Positions();
-  Rng rng(7);
-  for (size_t i = size_t(g.nx); i < x.size(); ++i)
-    x[i] = x[i] + Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * (0.5f * g.dx);
-  float h = float(kClothStep / g.substeps);
-  cloth::EdgeColour colours[cloth::kMaxColours];
-  int colour_count = cloth::EdgeColours(g, g.stretch_compliance / (h * h), g.bend_compliance / (h * h), colours);
-  for (int k = 0; k < colour_count; ++k) {
-    const cloth::EdgeColour& e = colours[k];
+  Jittered j(scene);
+  const ClothConfig& g = j.cloth.Config();
+  Vec3* x = j.x.data();
+  for (int k = 0; k < j.colour_count; ++k) {
+    const cloth::EdgeColour& e = j.colours[k];
     for (int q = 0; q < e.nr; ++q)
-      for (int j = 0; j < e.nc; ++j) {
-        int r = e.r0 + q * e.r_step, a = g.Index(e.c0 + j * e.c_step, r);
+      for (int c = 0; c < e.nc; ++c) {
+        int r = e.r0 + q * e.r_step, a = g.Index(e.c0 + c * e.c_step, r);
         if (r == 0)
-          cloth::SolveRodDistance(g, x.data(), e, a);
+          cloth::SolveRodDistance(g, x, e, a);
         else
-          cloth::SolveFreeDistance(x.data(), a, a + e.dc + e.dr * g.nx, e.rest, e.k);
+          cloth::SolveFreeDistance(x, a, a + e.dc + e.dr * g.nx, e.rest, e.k);
       }
   }
-  return x;
+  return j.x;
 }
 
 // The CPU's passes (four constraints or columns at a time in SSE lanes) against the reference,
