@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "base/error.h"
 #include "cloth/cloth.h"
@@ -313,19 +314,37 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
   });
 }
 
-// SolveFreeRun as the row passes call it; the CPU's passes call a version in lanes (lanes.cpp).
+// How a pass solves its colours' runs of free constraints: Run, count constraints from particle
+// a in steps of `stride`; Columns, that run in `columns` neighbouring columns (a + 0, 1, ...).
+// FreeRuns takes them one constraint at a time (SolveFreeRun); the CPU's LaneFreeRuns
+// (lanes.cpp) four at a time in SSE2 lanes where they lie side by side in memory (a run of
+// consecutive constraints, four columns), each lane with a constraint's float operations in the
+// scalar order, so the positions are the same bit for bit.
 struct FreeRuns {
-  SHEER_CPU_GPU void operator()(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
+  static constexpr int kColumns = 1;  // columns a column pass's work item takes
+  SHEER_CPU_GPU void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
     SolveFreeRun(x, e, offset, a, stride, count);
+  }
+  SHEER_CPU_GPU void Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count,
+                             int columns) const {
+    for (int l = 0; l < columns; ++l) SolveFreeRun(x, e, offset, a + l, stride, count);
   }
 };
 
+struct LaneFreeRuns {
+  static constexpr int kColumns = 4;
+  void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;
+  void Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const;
+};
+
+template <class B>
+using PassRuns = std::conditional_t<B::kKind == BackendKind::kCpu, LaneFreeRuns, FreeRuns>;
+
 // Work item i of a row pass (a run of p.run constraints of one row, `runs` per row): predicts the
-// row's particles first where asked, then solves the pass's colours in order, the free runs with
-// free_run(x, colour, offset, a, stride, count).
-template <class F>
+// row's particles first where asked, then solves the pass's colours in order.
+template <class R>
 SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothState& s, const ColourPass& p,
-                                             uint32_t extra, int i, int runs, F free_run) {
+                                             uint32_t extra, int i, int runs, R free_runs) {
   const EdgeColour& first = p.colour[0];
   int row = i / runs, first_j = (i - row * runs) * p.run;
   int r = first.r0 + first.r_step * row;
@@ -339,47 +358,50 @@ SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothSt
     const EdgeColour& e = p.colour[k];
     int a = g.Index(e.c0 + e.c_step * first_j, r), count = e.nc - first_j < p.run ? e.nc - first_j : p.run;
     if (r > 0) {
-      free_run(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
+      free_runs.Run(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
       continue;
     }
     for (int j = 0; j < count; ++j, a += e.c_step) SolveRodDistance(g, s.x, e, a);
   }
 }
 
-// A row pass on the CPU (lanes.cpp): SolveRowItem with the runs of consecutive constraints (the
-// shear colours') four at a time in the lanes of one register. False where the target has no SSE2.
-bool SolveRowPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra);
-
-// A column pass on the CPU with SSE2 (lanes.cpp): four neighbouring columns' constraints in
-// the lanes of one register, the same operations per column as SolvePass's. False, with nothing
-// done, where the target has no SSE2 or the pass's colours are not over consecutive columns.
-bool SolveColumnPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra);
+// Work item of a column pass: `columns` neighbouring columns from c, the pass's colours in order
+// down each (the one from the rod's row first), then finished where asked. The columns share no
+// particle, so taking them together changes nothing in each.
+template <class R>
+SHEER_CPU_GPU SHEER_INLINE void SolveColumnItem(const ClothConfig& g, const ClothState& s, const ColourPass& p,
+                                                uint32_t extra, int c, int columns, R free_runs) {
+  for (int k = 0; k < p.count; ++k) {
+    const EdgeColour& e = p.colour[k];
+    int a = g.Index(c, e.r0), first_free = e.r0 == 0 ? 1 : 0;
+    if (first_free)
+      for (int l = 0; l < columns; ++l) SolveRodDistance(g, s.x, e, a + l);
+    free_runs.Columns(s.x, e, e.dr * g.nx, a + first_free * e.r_step * g.nx, e.r_step * g.nx, e.nr - first_free,
+                      columns);
+  }
+  if (extra & kFinish)
+    for (int l = 0; l < columns; ++l)
+      for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c + l, r), c + l, r);
+}
 
 // One pass of distance constraints (ColourPass). A row pass with kPredict must cover every row in
 // whole rows, a column pass with kFinish every column.
 template <class B>
 void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
+  using Runs = PassRuns<B>;
   const EdgeColour& first = p.colour[0];
-  if constexpr (B::kKind == BackendKind::kCpu) {
-    if (p.by_column ? SolveColumnPassInLanes(g, s, p, extra) : SolveRowPassInLanes(g, s, p, extra)) return;
-  }
   if (p.by_column) {
-    ParallelForEven<B>("cloth.distance_columns", first.nc, [=] SHEER_CPU_GPU(int64_t i) {
-      int c = first.c0 + first.c_step * int(i);
-      for (int k = 0; k < p.count; ++k) {
-        const EdgeColour& e = p.colour[k];
-        int a = g.Index(c, e.r0), first_free = e.r0 == 0 ? 1 : 0;
-        if (first_free) SolveRodDistance(g, s.x, e, a);
-        SolveFreeRun(s.x, e, e.dr * g.nx, a + first_free * e.r_step * g.nx, e.r_step * g.nx, e.nr - first_free);
-      }
-      if (extra & kFinish)
-        for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c, r), c, r);
+    // Several columns per work item where the pass's columns are consecutive
+    int per_item = first.c_step == 1 ? Runs::kColumns : 1, items = (first.nc + per_item - 1) / per_item;
+    ParallelForEven<B>("cloth.distance_columns", items, [=] SHEER_CPU_GPU(int64_t i) {
+      int j = int(i) * per_item, columns = first.nc - j < per_item ? first.nc - j : per_item;
+      SolveColumnItem(g, s, p, extra, first.c0 + first.c_step * j, columns, Runs{});
     });
     return;
   }
   int runs = (first.nc + p.run - 1) / p.run;
   ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs,
-                     [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, FreeRuns{}); });
+                     [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, Runs{}); });
 }
 
 // Predict every particle (where the first solver pass does not), after gathering the forces

@@ -1,6 +1,5 @@
-// The cloth's constraint passes on the CPU with SSE2 lanes: four neighbouring columns, or four
-// consecutive constraints of a row, at once (the same operations per constraint as the scalar
-// passes, so the same positions bit for bit).
+// The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h) in SSE2
+// lanes: four neighbouring columns, or four consecutive constraints of a row, at once.
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)
@@ -60,62 +59,32 @@ void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
           Select(apart, _mm_sub_ps(pb.z, sz), pb.z)});
 }
 
-// SolveFreeRun with consecutive constraints (stride 1: a shear colour's, which share no particle)
-// four at a time.
-struct LaneFreeRuns {
-  void operator()(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
-    if (stride != 1) {
-      SolveFreeRun(x, e, offset, a, stride, count);
-      return;
-    }
-    float rest = e.rest, k = e.k;
-    int j = 0;
-    for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, rest, k);
-    SolveFreeRun(x, e, offset, a + j, 1, count - j);
-  }
-};
-
 }  // namespace
 
-bool SolveRowPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra) {
-  int runs = (p.colour[0].nc + p.run - 1) / p.run;
-  ParallelForEven<CpuBackend>("cloth.distance_rows", int64_t(p.colour[0].nr) * runs,
-                              [=](int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, LaneFreeRuns{}); });
-  return true;
+void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
+  int j = 0;
+  if (stride == 1)  // a shear colour's: consecutive constraints, no particle shared
+    for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, e.rest, e.k);
+  SolveFreeRun(x, e, offset, a + j * stride, stride, count - j);
 }
 
-bool SolveColumnPassInLanes(const ClothConfig& g, const ClothState& s, const ColourPass& p, uint32_t extra) {
-  const EdgeColour& first = p.colour[0];
-  for (int k = 0; k < p.count; ++k)
-    if (p.colour[k].c_step != 1 || p.colour[k].c0 != first.c0 || p.colour[k].nc != first.nc) return false;
-  ParallelForEven<CpuBackend>("cloth.distance_columns", (first.nc + 3) / 4, [=](int64_t i) {
-    int c0 = first.c0 + 4 * int(i), lanes = first.nc - 4 * int(i) < 4 ? first.nc - 4 * int(i) : 4;
-    for (int k = 0; k < p.count; ++k) {
-      const EdgeColour& e = p.colour[k];
-      int first_free = e.r0 == 0 ? 1 : 0;
-      if (first_free)
-        for (int l = 0; l < lanes; ++l) SolveRodDistance(g, s.x, e, g.Index(c0 + l, e.r0));
-      int a = g.Index(c0, e.r0 + first_free * e.r_step), stride = e.r_step * g.nx, offset = e.dr * g.nx;
-      int count = e.nr - first_free;
-      if (lanes == 4) {
-        float rest = e.rest, kk = e.k;
-        for (int j = 0; j < count; ++j) SolveFreeDistance4(s.x, a + j * stride, offset, rest, kk);
-      } else {
-        for (int l = 0; l < lanes; ++l) SolveFreeRun(s.x, e, offset, a + l, stride, count);
-      }
-    }
-    if (extra & kFinish)
-      for (int l = 0; l < lanes; ++l)
-        for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c0 + l, r), c0 + l, r);
-  });
-  return true;
+void LaneFreeRuns::Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const {
+  if (columns != 4) {
+    FreeRuns().Columns(x, e, offset, a, stride, count, columns);
+    return;
+  }
+  for (int j = 0; j < count; ++j) SolveFreeDistance4(x, a + j * stride, offset, e.rest, e.k);
 }
 
 #else
 
-bool SolveRowPassInLanes(const ClothConfig&, const ClothState&, const ColourPass&, uint32_t) { return false; }
+void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
+  FreeRuns().Run(x, e, offset, a, stride, count);
+}
 
-bool SolveColumnPassInLanes(const ClothConfig&, const ClothState&, const ColourPass&, uint32_t) { return false; }
+void LaneFreeRuns::Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const {
+  FreeRuns().Columns(x, e, offset, a, stride, count, columns);
+}
 
 #endif
 
