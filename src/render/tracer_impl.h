@@ -247,14 +247,10 @@ void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, 
 void TraceDistancesInPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t);
 
-// Closest-hit distances of a batch of rays (kInfinity for a miss).
+// Closest-hit distances of a batch of rays (kInfinity for a miss), one ray per thread (CUDA).
 template <class B>
 void TraceDistances(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* origin,
                     const Vec3* direction, const float* tmax, float* t) {
-  if constexpr (B::kKind == BackendKind::kCpu) {
-    TraceDistancesInPackets(tree, leaf_tris, count, origin, direction, tmax, t);
-    return;
-  }
   ParallelFor<B>("tracer.trace_batch", count, [=] SHEER_CPU_GPU(int64_t i) {
     Hit h;
     bool hit = IntersectClosest(tree, leaf_tris, Ray{origin[i], direction[i]}, 0.0f, tmax[i], &h);
@@ -411,8 +407,12 @@ double Tracer<B>::TraceBatch(const KdTreeView& tree, const TriangleView& tris, c
   batch_t_.resize(rays.size());
   auto t0 = std::chrono::steady_clock::now();
   GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
-  TraceDistances<B>(tree, leaf_tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_),
-                    Data(batch_tmax_), Data(batch_t_));
+  if constexpr (B::kKind == BackendKind::kCpu)
+    TraceDistancesInPackets(tree, leaf_tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_),
+                            Data(batch_tmax_), Data(batch_t_));
+  else
+    TraceDistances<B>(tree, leaf_tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_),
+                      Data(batch_tmax_), Data(batch_t_));
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   t->resize(rays.size());
   thrust::copy(batch_t_.begin(), batch_t_.end(), t->begin());
