@@ -1,4 +1,5 @@
 // The CPU's closest-hit queries in packets of neighbouring rays from one origin (kdtree/packet.h).
+#include "kdtree/packet.h"
 #include "render/tracer_impl.h"
 
 namespace sheer {

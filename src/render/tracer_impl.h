@@ -9,7 +9,6 @@
 
 #include "base/compact.h"
 #include "bsdf/bsdf.h"
-#include "kdtree/packet.h"
 #include "render/tracer.h"
 
 namespace sheer {
@@ -215,7 +214,7 @@ inline RayScatter MakeRayScatter(uint32_t n) {
   return s;
 }
 
-// Step 2 for rays that share their origin, on the CPU: packets of kPacketRays neighbouring rays
+// Step 2 for rays that share their origin, on the CPU: packets of four neighbouring rays
 // walked together (kdtree/packet.h), the same hits as one by one (trace_packets.cpp).
 void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit);
