@@ -164,19 +164,18 @@ inline int EdgeColours(const ClothConfig& g, float stretch_alpha, float bend_alp
   return n;
 }
 
-// Colours solved in one parallel pass. Consecutive colours along the rod (dr = 0) over the same
-// rows touch only their own row's particles, so a pass can solve them row by row, colour after
-// colour within the row, with no barrier between the colours and the same result; likewise
-// colours down the curtain (dc = 0) over the same columns, column by column. Any other colour is a
-// pass of its own, row by row. Passes: stretch along, stretch down, the 4 shear colours, bending
-// along, bending down: 8 instead of 16. That suits a few CPU threads, for which each pass is a
-// barrier; a GPU wants many small work items instead: one colour per pass, in runs of kChunk
-// constraints of a row.
+// Colours solved in one parallel pass, every pass row by row. Consecutive colours along the rod
+// (dr = 0) over the same rows touch only their own row's particles, so a pass can solve them row
+// by row, colour after colour within the row, with no barrier between the colours and the same
+// result; any other colour is a pass of its own. Passes: stretch along, stretch down (2), the 4
+// shear colours, bending along, bending down (4): 12 instead of 16. That suits a few CPU threads,
+// for which each pass is a barrier and whose even shares of rows keep each thread on the same
+// particles (in its own cache) from pass to pass; a GPU wants many small work items instead: one
+// colour per pass, in runs of kChunk constraints of a row.
 constexpr int kMaxPassColours = 4;
 constexpr int kChunk = 16;
 
 struct ColourPass {
-  bool by_column = false;  // work item: one column of the colours (else a run of a row)
   int count = 0;
   int run = 0;  // constraints per work item along a row
   EdgeColour colour[kMaxPassColours];
@@ -189,14 +188,12 @@ inline int ColourPasses(const EdgeColour* colours, int colour_count, bool fuse, 
     ColourPass* last = n > 0 ? &out[n - 1] : nullptr;
     const EdgeColour* f = last ? &last->colour[0] : nullptr;
     bool along = e.dr == 0 && f && f->dr == 0 && f->r0 == e.r0 && f->r_step == e.r_step && f->nr == e.nr;
-    bool down = e.dc == 0 && f && f->dc == 0 && f->c0 == e.c0 && f->c_step == e.c_step && f->nc == e.nc;
-    if (fuse && ((along && !last->by_column) || (down && last->by_column)) && last->count < kMaxPassColours) {
+    if (fuse && along && last->count < kMaxPassColours) {
       last->colour[last->count++] = e;
       last->run = e.nc > last->run ? e.nc : last->run;
       continue;
     }
     ColourPass& p = out[n++];
-    p.by_column = fuse && e.dc == 0 && e.dr != 0;
     p.count = 1;
     p.run = fuse ? e.nc : kChunk;
     p.colour[0] = e;
@@ -238,8 +235,8 @@ SHEER_CPU_GPU SHEER_INLINE void SolveFreeRun(Vec3* x, const EdgeColour& e, int o
 }
 
 // What a solver pass does besides its constraints: before them, predict its particles (after
-// gathering their forces when the aerodynamics have just been updated); after them, finish them.
-constexpr uint32_t kPredict = 1, kGather = 2, kFinish = 4;
+// gathering their forces when the aerodynamics have just been updated).
+constexpr uint32_t kPredict = 1, kGather = 2;
 
 // The state a substep reads and writes, and the substep's constants.
 struct ClothState {
@@ -315,32 +312,24 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
 }
 
 // How a pass solves its colours' runs of free constraints: Run, count constraints from particle
-// a in steps of `stride`; Columns, that run in `columns` neighbouring columns (a + 0, 1, ...).
-// FreeRuns takes them one constraint at a time (SolveFreeRun); the CPU's LaneFreeRuns
-// (lanes.cpp) four at a time in SSE2 lanes where they lie side by side in memory (a run of
-// consecutive constraints, four columns), each lane with a constraint's float operations in the
-// scalar order, so the positions are the same bit for bit.
+// a in steps of `stride`. FreeRuns takes them one constraint at a time (SolveFreeRun); the CPU's
+// LaneFreeRuns (lanes.cpp) four at a time in SSE2 lanes where they lie side by side in memory (a
+// run of consecutive constraints), each lane with a constraint's float operations in the scalar
+// order, so the positions are the same bit for bit.
 struct FreeRuns {
-  static constexpr int kColumns = 1;  // columns a column pass's work item takes
   SHEER_CPU_GPU void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
     SolveFreeRun(x, e, offset, a, stride, count);
-  }
-  SHEER_CPU_GPU void Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count,
-                             int columns) const {
-    for (int l = 0; l < columns; ++l) SolveFreeRun(x, e, offset, a + l, stride, count);
   }
 };
 
 struct LaneFreeRuns {
-  static constexpr int kColumns = 4;
   void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;
-  void Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const;
 };
 
 template <class B>
 using PassRuns = std::conditional_t<B::kKind == BackendKind::kCpu, LaneFreeRuns, FreeRuns>;
 
-// Work item i of a row pass (a run of p.run constraints of one row, `runs` per row): predicts the
+// Work item i of a pass (a run of p.run constraints of one row, `runs` per row): predicts the
 // row's particles first where asked, then solves the pass's colours in order.
 template <class R>
 SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothState& s, const ColourPass& p,
@@ -365,43 +354,14 @@ SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothSt
   }
 }
 
-// Work item of a column pass: `columns` neighbouring columns from c, the pass's colours in order
-// down each (the one from the rod's row first), then finished where asked. The columns share no
-// particle, so taking them together changes nothing in each.
-template <class R>
-SHEER_CPU_GPU SHEER_INLINE void SolveColumnItem(const ClothConfig& g, const ClothState& s, const ColourPass& p,
-                                                uint32_t extra, int c, int columns, R free_runs) {
-  for (int k = 0; k < p.count; ++k) {
-    const EdgeColour& e = p.colour[k];
-    int a = g.Index(c, e.r0), first_free = e.r0 == 0 ? 1 : 0;
-    if (first_free)
-      for (int l = 0; l < columns; ++l) SolveRodDistance(g, s.x, e, a + l);
-    free_runs.Columns(s.x, e, e.dr * g.nx, a + first_free * e.r_step * g.nx, e.r_step * g.nx, e.nr - first_free,
-                      columns);
-  }
-  if (extra & kFinish)
-    for (int l = 0; l < columns; ++l)
-      for (int r = 0; r < g.ny; ++r) FinishParticle(g, s, g.Index(c + l, r), c + l, r);
-}
-
-// One pass of distance constraints (ColourPass). A row pass with kPredict must cover every row in
-// whole rows, a column pass with kFinish every column.
+// One pass of distance constraints (ColourPass). A pass with kPredict must cover every row in
+// whole rows.
 template <class B>
 void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
-  using Runs = PassRuns<B>;
   const EdgeColour& first = p.colour[0];
-  if (p.by_column) {
-    // Several columns per work item where the pass's columns are consecutive
-    int per_item = first.c_step == 1 ? Runs::kColumns : 1, items = (first.nc + per_item - 1) / per_item;
-    ParallelForEven<B>("cloth.distance_columns", items, [=] SHEER_CPU_GPU(int64_t i) {
-      int j = int(i) * per_item, columns = first.nc - j < per_item ? first.nc - j : per_item;
-      SolveColumnItem(g, s, p, extra, first.c0 + first.c_step * j, columns, Runs{});
-    });
-    return;
-  }
   int runs = (first.nc + p.run - 1) / p.run;
   ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs,
-                     [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, Runs{}); });
+                     [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, PassRuns<B>{}); });
 }
 
 // Predict every particle (where the first solver pass does not), after gathering the forces
@@ -430,7 +390,7 @@ void SlideRings(const ClothConfig g, Vec3* x) {
   });
 }
 
-// Finish every particle (where the last solver pass could not).
+// Finish every particle.
 template <class B>
 void Finish(const ClothConfig g, const ClothState s) {
   ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
@@ -605,8 +565,8 @@ void ClothSimulation<B>::Advance() {
   int pass_count = cloth::ColourPasses(colours, colour_count, fuse, passes);
   // Predicting in the first pass needs it to take whole rows, every row
   const cloth::ColourPass& first = passes[0];
-  if (fuse && (first.by_column || first.colour[0].r0 != 0 || first.colour[0].r_step != 1 ||
-               first.colour[0].nr != g.ny || first.run < first.colour[0].nc))
+  if (fuse && (first.colour[0].r0 != 0 || first.colour[0].r_step != 1 || first.colour[0].nr != g.ny ||
+               first.run < first.colour[0].nc))
     throw Error("cloth: the first fused constraint pass does not cover every row");
   cloth::ClothState s;
   s.x = Data(x_);
@@ -618,10 +578,7 @@ void ClothSimulation<B>::Advance() {
   s.h = h;
   s.inv_h = 1 / h;
   s.keep = cloth::Larger(0.0f, 1 - g.damping * h);
-  // Fused, the first pass (stretch along the rod, every row) predicts; the last finishes where it
-  // is a column pass over every column and no ring sweep must come between
-  const cloth::ColourPass& last = passes[pass_count - 1];
-  bool finish_in_pass = fuse && last.by_column && last.colour[0].nc == g.nx && !g.sliding_rings;
+  // Fused, the first pass (stretch along the rod, every row) predicts
   float* air_speed = Data(air_speed_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
   for (int step = 0; step < g.substeps; ++step) {
@@ -631,11 +588,10 @@ void ClothSimulation<B>::Advance() {
     for (int p = 0; p < pass_count; ++p) {
       uint32_t extra = 0;
       if (p == 0 && fuse) extra |= cloth::kPredict | (aerodynamics ? cloth::kGather : 0);
-      if (p == pass_count - 1 && finish_in_pass) extra |= cloth::kFinish;
       cloth::SolvePass<B>(g, s, passes[p], extra);
     }
     if (g.sliding_rings) cloth::SlideRings<B>(g, s.x);
-    if (!finish_in_pass) cloth::Finish<B>(g, s);
+    cloth::Finish<B>(g, s);
   }
   ++steps_;
 }

@@ -1,5 +1,5 @@
 // The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h) in SSE2
-// lanes: four neighbouring columns, or four consecutive constraints of a row, at once.
+// lanes: four consecutive constraints of a row at once.
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)
@@ -63,27 +63,15 @@ void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
 
 void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
   int j = 0;
-  if (stride == 1)  // a shear colour's: consecutive constraints, no particle shared
+  if (stride == 1)  // consecutive constraints (down, shear), no particle shared
     for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, e.rest, e.k);
   SolveFreeRun(x, e, offset, a + j * stride, stride, count - j);
-}
-
-void LaneFreeRuns::Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const {
-  if (columns != 4) {
-    FreeRuns().Columns(x, e, offset, a, stride, count, columns);
-    return;
-  }
-  for (int j = 0; j < count; ++j) SolveFreeDistance4(x, a + j * stride, offset, e.rest, e.k);
 }
 
 #else
 
 void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
   FreeRuns().Run(x, e, offset, a, stride, count);
-}
-
-void LaneFreeRuns::Columns(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count, int columns) const {
-  FreeRuns().Columns(x, e, offset, a, stride, count, columns);
 }
 
 #endif

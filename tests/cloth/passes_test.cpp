@@ -33,6 +33,9 @@ std::vector<Vec3> SolveOnce(const Scene& scene, bool fuse, int* pass_count) {
   Jittered j(scene);
   cloth::ColourPass passes[cloth::kMaxColours];
   *pass_count = cloth::ColourPasses(j.colours, j.colour_count, fuse, passes);
+  // Fused, a work item is whole rows, so a thread's even share is the same rows in every pass
+  for (int p = 0; fuse && p < *pass_count; ++p)
+    for (int k = 0; k < passes[p].count; ++k) EXPECT_GE(passes[p].run, passes[p].colour[k].nc) << "pass " << p;
   cloth::ClothState s{};
   s.x = j.x.data();
   for (int p = 0; p < *pass_count; ++p) cloth::SolvePass<CpuBackend>(j.cloth.Config(), s, passes[p], 0);
@@ -60,7 +63,7 @@ std::vector<Vec3> SolveSequentially(const Scene& scene) {
   return j.x;
 }
 
-// The CPU's passes (four constraints or columns at a time in SSE lanes) against the reference,
+// The CPU's passes (four consecutive constraints at a time in SSE lanes) against the reference,
 // fused and one pass per colour.
 TEST(ClothPasses, PassesGiveTheSamePositionsAsEveryConstraintInTurn) {
   for (int columns : {2, 5, 37, 100})
@@ -91,7 +94,7 @@ TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
     int fused_passes = 0, colour_passes = 0;
     std::vector<Vec3> fused = SolveOnce(scene, true, &fused_passes);
     std::vector<Vec3> by_colour = SolveOnce(scene, false, &colour_passes);
-    EXPECT_EQ(fused_passes, 8);
+    EXPECT_EQ(fused_passes, 12);
     EXPECT_EQ(colour_passes, 16);
     ASSERT_EQ(fused.size(), by_colour.size());
     for (size_t i = 0; i < fused.size(); ++i)
@@ -100,7 +103,7 @@ TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
 }
 
 // Whole steps (aerodynamics, predict, constraints, tethers, colliders, rings): the CPU's fused
-// schedule, with predict and finish inside the passes, against the GPU's, run on the CPU.
+// schedule, with predict inside the first pass, against the GPU's, run on the CPU.
 TEST(ClothPasses, FusedStepsGiveTheSamePositionsAsTheGpuSchedule) {
   for (int rows : {2, 3, 23})
     for (bool rings : {false, true}) {
