@@ -264,16 +264,12 @@ SHEER_CPU_GPU inline Ray LobeRay(const SurfacePoint& sp, const SpecularLobes& lo
   return Ray{OffsetRayOrigin(sp.p, sp.ng, dir), dir};
 }
 
-SHEER_CPU_GPU inline Ray SpawnedRay(const ShadingScene& scene, const TriangleView& tris, Vec3 d, const Hit& hit,
-                                    int lobe, Vec3* lobe_weight) {
-  SurfacePoint sp = MakeSurfacePoint(tris, hit);
-  return LobeRay(sp, Specular(scene.materials[sp.material], sp.frame.ToLocal(-d)), lobe, lobe_weight);
-}
-
-// Steps 3 and 4: flags the reflection and transmission rays worth tracing, two candidates per ray.
+// Steps 3 and 4: flags the reflection and transmission rays worth tracing, two candidates per ray,
+// and keeps each kept candidate's ray and path weight for WriteSpawns.
 template <class B>
 void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t end,
-                float min_path_weight, const Vec3* direction, const Vec3* weight, const Hit* hit, uint32_t* flags) {
+                float min_path_weight, const Vec3* direction, const Vec3* weight, const Hit* hit, uint32_t* flags,
+                Vec3* spawn_origin, Vec3* spawn_direction, Vec3* spawn_weight) {
   ParallelFor<B>("tracer.flag_spawns", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
     uint32_t r = begin + uint32_t(i);
     // Neither candidate from a miss, nor from a material without delta lobes (weight 0)
@@ -287,26 +283,29 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
     for (int lobe = 0; lobe < 2; ++lobe) {
       Vec3 lobe_weight;
       Ray ray = LobeRay(sp, lobes, lobe, &lobe_weight);
-      bool keep = MaxComponent(weight[r] * lobe_weight) >= min_path_weight && IsFinite(ray.d);
+      Vec3 path_weight = weight[r] * lobe_weight;
+      bool keep = MaxComponent(path_weight) >= min_path_weight && IsFinite(ray.d);
       flags[2 * i + lobe] = keep ? 1u : 0u;
+      if (keep) {
+        spawn_origin[2 * i + lobe] = ray.o;
+        spawn_direction[2 * i + lobe] = ray.d;
+        spawn_weight[2 * i + lobe] = path_weight;
+      }
     }
   });
 }
 
 // Writes the compacted spawned rays as the next level, in parent order (each pixel's rays stay together).
 template <class B>
-void WriteSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t begin, uint32_t next, uint32_t count,
-                 const uint32_t* candidate, Vec3* origin, Vec3* direction, Vec3* weight, uint32_t* pixel,
-                 const Hit* hit) {
+void WriteSpawns(uint32_t begin, uint32_t next, uint32_t count, const uint32_t* candidate, const Vec3* spawn_origin,
+                 const Vec3* spawn_direction, const Vec3* spawn_weight, Vec3* origin, Vec3* direction, Vec3* weight,
+                 uint32_t* pixel) {
   ParallelFor<B>("tracer.write_spawns", count, [=] SHEER_CPU_GPU(int64_t j) {
-    uint32_t parent = begin + candidate[j] / 2;
-    Vec3 lobe_weight;
-    Ray ray = SpawnedRay(scene, tris, direction[parent], hit[parent], int(candidate[j] % 2), &lobe_weight);
-    uint32_t r = next + uint32_t(j);
-    origin[r] = ray.o;
-    direction[r] = ray.d;
-    weight[r] = weight[parent] * lobe_weight;
-    pixel[r] = pixel[parent];
+    uint32_t c = candidate[j], r = next + uint32_t(j);
+    origin[r] = spawn_origin[c];
+    direction[r] = spawn_direction[c];
+    weight[r] = spawn_weight[c];
+    pixel[r] = pixel[begin + c / 2];
   });
 }
 
@@ -463,9 +462,12 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
       spawn_flags_.resize(candidates);
       spawn_offsets_.resize(candidates + 1);
       spawn_index_.resize(candidates);
+      spawn_origin_.resize(candidates);
+      spawn_direction_.resize(candidates);
+      spawn_weight_.resize(candidates);
     }
     FlagSpawns<B>(scene, tris, begin, end, settings.min_path_weight, Data(direction_), Data(weight_), Data(hit_),
-                  Data(spawn_flags_));
+                  Data(spawn_flags_), Data(spawn_origin_), Data(spawn_direction_), Data(spawn_weight_));
     uint32_t spawned = CompactIndices<B>(Data(spawn_flags_), candidates, Data(spawn_offsets_), Data(spawn_index_));
     if (spawned == 0) break;
     if (uint64_t(end) + spawned > settings.max_tile_rays && pixel_count > 1) {
@@ -473,8 +475,8 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
       return false;
     }
     Grow(size_t(end) + spawned);
-    WriteSpawns<B>(scene, tris, begin, end, spawned, Data(spawn_index_), Data(origin_), Data(direction_), Data(weight_),
-                   Data(pixel_), Data(hit_));
+    WriteSpawns<B>(begin, end, spawned, Data(spawn_index_), Data(spawn_origin_), Data(spawn_direction_),
+                   Data(spawn_weight_), Data(origin_), Data(direction_), Data(weight_), Data(pixel_));
     level_begin_.push_back(end + spawned);
   }
   uint32_t total = level_begin_.back();
