@@ -93,11 +93,11 @@ class Tracer {
   Vector<uint32_t> pixel_;
   Vector<Hit> hit_;
   std::vector<uint32_t> level_begin_;
-  // Spawn candidates (two per ray of a level) and their compaction.
+  // Spawn candidates (two per ray of a level), their compaction and the kept candidates' rays.
   Vector<uint32_t> spawn_flags_, spawn_offsets_, spawn_index_;
-  Vector<Vec3> spawn_origin_, spawn_direction_, spawn_weight_;  // the kept candidates' rays
-  Vector<Vec3> accum_;                                          // linear radiance of every pixel of the frame
-  Vector<LeafTriangle> leaf_tris_;                              // the current tree's leaf triangles in leaf order
+  Vector<Vec3> spawn_origin_, spawn_direction_, spawn_weight_;
+  Vector<Vec3> accum_;              // linear radiance of every pixel of the frame
+  Vector<LeafTriangle> leaf_tris_;  // the current tree's leaf triangles in leaf order
   // TraceBatch's rays and hit distances.
   Vector<Vec3> batch_origin_, batch_direction_;
   Vector<float> batch_tmax_, batch_t_;
