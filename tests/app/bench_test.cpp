@@ -1,5 +1,8 @@
-// `sheer bench`: the machine-readable report, and the Embree peer tracing the frame's own rays.
+// `sheer bench`: the machine-readable report, the Embree peer tracing the frame's own rays, and
+// scripts/bench-pairs.sh comparing two builds.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include <nlohmann/json.hpp>
 
@@ -49,6 +52,30 @@ TEST(CmdBench, EmbreePeerTracesEveryRayOfTheFrame) {
   for (const char* key : {"build_ms", "trace_single_ms", "trace_packet_ms", "our_trace_same_rays_ms", "build_ratio",
                           "trace_ratio_single", "trace_ratio_packet"})
     EXPECT_GT(j["peer"][key].get<double>(), 0) << key;
+}
+
+// scripts/bench-pairs.sh: two binaries alternated, a line per stage with both binaries' medians
+// pair by pair, the median ratio and the pairs the new one won; a bad binary or bench option is
+// an error, not a table.
+TEST(CmdBench, PairsScriptComparesTwoBinariesStageByStage) {
+  std::string script = "bash " + std::string(SHEER_SOURCE_DIR) + "/scripts/bench-pairs.sh";
+  std::string sheer = SheerBinary();
+  CommandResult r = RunCommand(script + " -n 3 " + sheer + " " + sheer +
+                               " --width 8 --height 8 --frames 2 --warmup 0 --curtain 10x8 --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("3 pairs of `bench --width 8"), std::string::npos) << r.output;
+  for (const char* stage : {"cloth", "refresh", "build", "trace", "shade", "resolve", "frame"}) {
+    size_t line = r.output.find(std::string("\n") + stage + " ");
+    ASSERT_NE(line, std::string::npos) << stage << "\n" << r.output;
+    std::string row = r.output.substr(line + 1, r.output.find('\n', line + 1) - line - 1);
+    EXPECT_EQ(std::count(row.begin(), row.end(), '/'), 4) << row;  // three runs of each binary
+    EXPECT_NE(row.find("median ratio "), std::string::npos) << row;
+    EXPECT_NE(row.find(" of 3"), std::string::npos) << row;
+  }
+  EXPECT_EQ(RunCommand(script + " " + sheer + " /nonexistent/sheer").exit_code, 2);
+  CommandResult bad = RunCommand(script + " -n 1 " + sheer + " " + sheer + " --width 0");
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("--width"), std::string::npos) << bad.output;
 }
 
 }  // namespace
