@@ -54,7 +54,7 @@ for stage in cloth refresh build trace shade resolve frame; do
       for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j - 1] > a[j]; j--) { t = a[j]; a[j] = a[j - 1]; a[j - 1] = t }
       return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2
     }
-    { n++; o[n] = $1; w[n] = $2; r[n] = $1 > 0 ? $2 / $1 : 1; won += $2 < $1; olds = olds sep sprintf("%.1f", $1);
+    { n++; r[n] = $1 > 0 ? $2 / $1 : 1; won += $2 < $1; olds = olds sep sprintf("%.1f", $1);
       news = news sep sprintf("%.1f", $2); sep = " / " }
     END { printf "%-8s %s -> %s   median ratio %.3f, new faster in %d of %d\n", stage, olds, news, median(r, n), won, n }'
 done
