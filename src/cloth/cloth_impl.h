@@ -329,6 +329,11 @@ struct LaneFreeRuns {
 template <class B>
 using PassRuns = std::conditional_t<B::kKind == BackendKind::kCpu, LaneFreeRuns, FreeRuns>;
 
+// The CPU's finish of row r (lanes.cpp): four neighbouring particles at a time in SSE2 lanes, each
+// lane with FinishParticle's float operations in the scalar order (the same positions bit for
+// bit); four with one inside a collider, the rod's row and a row's last few one by one.
+void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r);
+
 // Work item i of a pass (a run of p.run constraints of one row, `runs` per row): predicts the
 // row's particles first where asked, then solves the pass's colours in order.
 template <class R>
@@ -390,14 +395,18 @@ void SlideRings(const ClothConfig g, Vec3* x) {
   });
 }
 
-// Finish every particle.
+// Finish every particle: by rows on the CPU, one particle per work item on a GPU.
 template <class B>
 void Finish(const ClothConfig g, const ClothState s) {
-  ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-    int c, r;
-    g.Particle(i, &c, &r);
-    FinishParticle(g, s, int(i), c, r);
-  });
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    ParallelForEven<B>("cloth.finish", g.ny, [=](int64_t r) { LaneFinishRow(g, s, int(r)); });
+  } else {
+    ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+      int c, r;
+      g.Particle(i, &c, &r);
+      FinishParticle(g, s, int(i), c, r);
+    });
+  }
 }
 
 // Smooth vertex normals: the area-weighted sum of the adjacent triangles' normals, per vertex.

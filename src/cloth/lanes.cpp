@@ -1,5 +1,5 @@
-// The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h) in SSE2
-// lanes: four consecutive constraints of a row at once.
+// The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h) and its finish
+// (LaneFinishRow) in SSE2 lanes: four consecutive constraints or particles of a row at once.
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)
@@ -59,7 +59,64 @@ void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
           Select(apart, _mm_sub_ps(pb.z, sz), pb.z)});
 }
 
+// Whether a lane's particle is inside a grown collider, where PushOut moves it (a NaN lane
+// counts as inside: PushOut's tests all fail for it too).
+__m128 InsideCollider(const Collider& k, const Particles4& p) {
+  if (k.type == Collider::kSphere) {
+    __m128 dx = _mm_sub_ps(p.x, _mm_set1_ps(k.center.x)), dy = _mm_sub_ps(p.y, _mm_set1_ps(k.center.y));
+    __m128 dz = _mm_sub_ps(p.z, _mm_set1_ps(k.center.z));
+    __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    return _mm_cmpnge_ps(d2, _mm_set1_ps(k.radius * k.radius));
+  }
+  __m128 below = _mm_or_ps(_mm_or_ps(_mm_cmple_ps(p.x, _mm_set1_ps(k.lo.x)), _mm_cmple_ps(p.y, _mm_set1_ps(k.lo.y))),
+                           _mm_cmple_ps(p.z, _mm_set1_ps(k.lo.z)));
+  __m128 above = _mm_or_ps(_mm_or_ps(_mm_cmpge_ps(p.x, _mm_set1_ps(k.hi.x)), _mm_cmpge_ps(p.y, _mm_set1_ps(k.hi.y))),
+                           _mm_cmpge_ps(p.z, _mm_set1_ps(k.hi.z)));
+  __m128 outside = _mm_or_ps(below, above);
+  return _mm_xor_ps(outside, _mm_castsi128_ps(_mm_set1_epi32(-1)));
+}
+
+// FinishParticle for particles i .. i + 3 (columns c .. c + 3 of row r > 0); false, with nothing
+// written, where one of them is inside a collider.
+bool FinishParticles4(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
+  Particles4 p = Load4(s.x, i);
+  if (g.tethers) {
+    Particles4 anchor = Load4(s.x, c);
+    __m128 dx = _mm_sub_ps(p.x, anchor.x), dy = _mm_sub_ps(p.y, anchor.y), dz = _mm_sub_ps(p.z, anchor.z);
+    __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    float limit = float(r) * g.dy;
+    __m128 over = _mm_cmpgt_ps(d2, _mm_set1_ps(limit * limit));
+    if (_mm_movemask_ps(over) != 0) {
+      __m128 scale = _mm_div_ps(_mm_set1_ps(limit), _mm_sqrt_ps(d2));
+      p = {Select(over, _mm_add_ps(anchor.x, _mm_mul_ps(dx, scale)), p.x),
+           Select(over, _mm_add_ps(anchor.y, _mm_mul_ps(dy, scale)), p.y),
+           Select(over, _mm_add_ps(anchor.z, _mm_mul_ps(dz, scale)), p.z)};
+    }
+  }
+  for (uint32_t k = 0; k < g.collider_count; ++k)
+    if (_mm_movemask_ps(InsideCollider(s.colliders[k], p)) != 0) return false;
+  // Larger(a, b) is a > b ? a : b, which is what maxps computes
+  p.z = _mm_max_ps(p.z, _mm_set1_ps(g.wall_z + kClothMargin));
+  p.y = _mm_max_ps(p.y, _mm_set1_ps(kClothMargin));
+  Store4(s.x, i, p);
+  Particles4 prev = Load4(s.x_prev, i);
+  __m128 f = _mm_set1_ps(s.inv_h * s.keep);
+  Store4(s.v, i,
+         {_mm_mul_ps(_mm_sub_ps(p.x, prev.x), f), _mm_mul_ps(_mm_sub_ps(p.y, prev.y), f),
+          _mm_mul_ps(_mm_sub_ps(p.z, prev.z), f)});
+  return true;
+}
+
 }  // namespace
+
+void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
+  int c = 0, i = g.Index(0, r);
+  if (r > 0)
+    for (; c + 4 <= g.nx; c += 4)
+      if (!FinishParticles4(g, s, i + c, c, r))
+        for (int k = 0; k < 4; ++k) FinishParticle(g, s, i + c + k, c + k, r);
+  for (; c < g.nx; ++c) FinishParticle(g, s, i + c, c, r);
+}
 
 void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
   int j = 0;
@@ -69,6 +126,10 @@ void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stri
 }
 
 #else
+
+void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
+  for (int c = 0; c < g.nx; ++c) FinishParticle(g, s, g.Index(c, r), c, r);
+}
 
 void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
   FreeRuns().Run(x, e, offset, a, stride, count);

@@ -1,6 +1,8 @@
 // The constraint passes themselves: the CPU's fused passes against one pass per colour.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "base/rng.h"
@@ -131,6 +133,67 @@ TEST(ClothPasses, FusedStepsGiveTheSamePositionsAsTheGpuSchedule) {
       ASSERT_EQ(a.size(), b.size());
       for (size_t i = 0; i < a.size(); ++i)
         ASSERT_EQ(a[i], b[i]) << "particle " << i << " rows " << rows << " rings " << rings;
+    }
+}
+
+// The CPU's finish (four particles at a time in SSE lanes, LaneFinishRow) against FinishParticle
+// one by one, on positions jittered far enough that tethers pull, colliders hold some particles
+// (a box and a sphere), the wall and the floor clamp others; one particle NaN. Positions and
+// velocities bit for bit.
+TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
+  for (int columns : {3, 4, 37, 100})
+    for (bool tethers : {true, false}) {
+      Scene scene;
+      scene.curtain.enabled = true;
+      scene.curtain.columns = columns;
+      scene.curtain.rows = 23;
+      scene.curtain.tethers = tethers;
+      Jittered j(scene);
+      ClothConfig g = j.cloth.Config();
+      Rng rng(11);
+      for (size_t i = size_t(g.nx); i < j.x.size(); ++i)
+        j.x[i] = j.x[i] + Vec3(0, 0, rng.Uniform() - 0.8f) * (4 * g.dx) + Vec3(0, -0.3f * rng.Uniform(), 0);
+      if (j.x.size() > size_t(2 * g.nx)) j.x[size_t(2 * g.nx) + 1].y = std::nanf("");
+      std::vector<Vec3> x_prev(j.x.size());
+      for (Vec3& p : x_prev) p = Vec3(rng.Uniform(), rng.Uniform(), rng.Uniform());
+      Vec3 middle = j.x[j.x.size() / 2];
+      Collider box, sphere;
+      box.type = Collider::kBox;
+      box.lo = middle - Vec3(0.2f, 0.3f, 0.3f);
+      box.hi = middle + Vec3(0.1f, 0.2f, 0.3f);
+      sphere.type = Collider::kSphere;
+      sphere.center = j.x[j.x.size() - 2];
+      sphere.radius = 0.25f;
+      std::vector<Collider> colliders = {box, sphere};
+      g.collider_count = 2;
+      g.wall_z = j.x[0].z - 2 * g.dx;
+      std::vector<Vec3> lanes_x = j.x, lanes_v(j.x.size()), scalar_x = j.x, scalar_v(j.x.size());
+      cloth::ClothState s{};
+      s.x_prev = x_prev.data();
+      s.colliders = colliders.data();
+      s.h = 1.0f / 1200;
+      s.inv_h = 1200;
+      s.keep = 0.99f;
+      s.x = lanes_x.data();
+      s.v = lanes_v.data();
+      for (int r = 0; r < g.ny; ++r) cloth::LaneFinishRow(g, s, r);
+      s.x = scalar_x.data();
+      s.v = scalar_v.data();
+      int moved = 0;
+      for (int r = 0; r < g.ny; ++r)
+        for (int c = 0; c < g.nx; ++c) {
+          Vec3 before = scalar_x[size_t(g.Index(c, r))];
+          cloth::FinishParticle(g, s, g.Index(c, r), c, r);
+          moved += !(scalar_x[size_t(g.Index(c, r))] == before);
+        }
+      EXPECT_GT(moved, g.nx) << "the finish moves particles";
+      for (size_t i = 0; i < j.x.size(); ++i) {
+        // Bit for bit, NaN included
+        ASSERT_EQ(std::memcmp(&lanes_x[i], &scalar_x[i], sizeof(Vec3)), 0)
+            << "particle " << i << " columns " << columns;
+        ASSERT_EQ(std::memcmp(&lanes_v[i], &scalar_v[i], sizeof(Vec3)), 0)
+            << "velocity " << i << " columns " << columns;
+      }
     }
 }
 
