@@ -293,22 +293,38 @@ void Gusts(const ClothConfig g, float* air_speed, float time) {
                  [=] SHEER_CPU_GPU(int64_t c) { air_speed[c] = AirSpeed(g, (float(c) + 0.5f) * g.dx, time); });
 }
 
-// A third of each triangle's aerodynamic force, for each of its vertices; one cell (its two
-// triangles, four particles) per work item.
+// A third of each triangle's aerodynamic force, for each of its vertices, for the two triangles
+// of cell c of cell row r (its four particles).
+SHEER_CPU_GPU SHEER_INLINE void CellForces(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed,
+                                           Vec3* force, int c, int r) {
+  int cell = r * (g.nx - 1) + c;
+  int i00 = g.Index(c, r), i01 = i00 + g.nx, i10 = i00 + 1, i11 = i01 + 1;
+  Vec3 x00 = x[i00], x01 = x[i01], x10 = x[i10], x11 = x[i11];
+  Vec3 v00 = v[i00], v01 = v[i01], v10 = v[i10], v11 = v[i11];
+  Vec3 air = g.wind_direction * air_speed[c];
+  // Triangles (c, r), (c, r + 1), (c + 1, r) and (c + 1, r), (c, r + 1), (c + 1, r + 1)
+  Vec3 vr = (v00 + v01 + v10) * (1.0f / 3.0f) - air;
+  force[2 * cell] = AerodynamicForce(g, Cross(x01 - x00, x10 - x00), vr) * (1.0f / 3.0f);
+  vr = (v10 + v01 + v11) * (1.0f / 3.0f) - air;
+  force[2 * cell + 1] = AerodynamicForce(g, Cross(x01 - x10, x11 - x10), vr) * (1.0f / 3.0f);
+}
+
+// The CPU's CellForces of a row of cells (lanes.cpp): four neighbouring cells at a time in SSE2
+// lanes, each lane with CellForces' float operations in the scalar order.
+void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r);
+
+// Every cell's CellForces: by rows of cells on the CPU, one cell per work item on a GPU.
 template <class B>
 void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force) {
-  ParallelForEven<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
-    int cell = int(i), r = int(g.by_cells.Quotient(uint32_t(cell))), c = cell - r * (g.nx - 1);
-    int i00 = g.Index(c, r), i01 = i00 + g.nx, i10 = i00 + 1, i11 = i01 + 1;
-    Vec3 x00 = x[i00], x01 = x[i01], x10 = x[i10], x11 = x[i11];
-    Vec3 v00 = v[i00], v01 = v[i01], v10 = v[i10], v11 = v[i11];
-    Vec3 air = g.wind_direction * air_speed[c];
-    // Triangles (c, r), (c, r + 1), (c + 1, r) and (c + 1, r), (c, r + 1), (c + 1, r + 1)
-    Vec3 vr = (v00 + v01 + v10) * (1.0f / 3.0f) - air;
-    force[2 * cell] = AerodynamicForce(g, Cross(x01 - x00, x10 - x00), vr) * (1.0f / 3.0f);
-    vr = (v10 + v01 + v11) * (1.0f / 3.0f) - air;
-    force[2 * cell + 1] = AerodynamicForce(g, Cross(x01 - x10, x11 - x10), vr) * (1.0f / 3.0f);
-  });
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    ParallelForEven<B>("cloth.aerodynamics", g.ny - 1,
+                       [=](int64_t r) { LaneCellForcesRow(g, x, v, air_speed, force, int(r)); });
+  } else {
+    ParallelForEven<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
+      int cell = int(i), r = int(g.by_cells.Quotient(uint32_t(cell)));
+      CellForces(g, x, v, air_speed, force, cell - r * (g.nx - 1), r);
+    });
+  }
 }
 
 // How a pass solves its colours' runs of free constraints: Run, count constraints from particle

@@ -1,5 +1,6 @@
-// The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h) and its finish
-// (LaneFinishRow) in SSE2 lanes: four consecutive constraints or particles of a row at once.
+// The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h), its finish
+// (LaneFinishRow) and its aerodynamic forces (LaneCellForcesRow) in SSE2 lanes: four consecutive
+// constraints, particles or cells of a row at once.
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)
@@ -107,7 +108,65 @@ bool FinishParticles4(const ClothConfig& g, const ClothState& s, int i, int c, i
   return true;
 }
 
+Particles4 Add(const Particles4& a, const Particles4& b) {
+  return {_mm_add_ps(a.x, b.x), _mm_add_ps(a.y, b.y), _mm_add_ps(a.z, b.z)};
+}
+Particles4 Sub(const Particles4& a, const Particles4& b) {
+  return {_mm_sub_ps(a.x, b.x), _mm_sub_ps(a.y, b.y), _mm_sub_ps(a.z, b.z)};
+}
+Particles4 Scale(const Particles4& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
+__m128 Dot(const Particles4& a, const Particles4& b) {
+  return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.x, b.x), _mm_mul_ps(a.y, b.y)), _mm_mul_ps(a.z, b.z));
+}
+Particles4 Cross(const Particles4& a, const Particles4& b) {
+  return {_mm_sub_ps(_mm_mul_ps(a.y, b.z), _mm_mul_ps(a.z, b.y)),
+          _mm_sub_ps(_mm_mul_ps(a.z, b.x), _mm_mul_ps(a.x, b.z)),
+          _mm_sub_ps(_mm_mul_ps(a.x, b.y), _mm_mul_ps(a.y, b.x))};
+}
+
+// AerodynamicForce(g, cross, vr) * (1 / 3) lane by lane.
+Particles4 TriangleForces(const ClothConfig& g, const Particles4& cross, const Particles4& vr) {
+  __m128 c2 = Dot(cross, cross), s2 = Dot(vr, vr);
+  __m128 still = _mm_or_ps(_mm_cmple_ps(c2, _mm_setzero_ps()), _mm_cmplt_ps(s2, _mm_set1_ps(1e-12f)));
+  __m128 cl = _mm_sqrt_ps(c2), s = _mm_sqrt_ps(s2), vc = Dot(vr, cross);
+  __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_mul_ps(cl, s));
+  __m128 abs_vc = _mm_andnot_ps(_mm_set1_ps(-0.0f), vc);
+  Particles4 drag = Scale(vr, _mm_mul_ps(_mm_set1_ps(g.drag), abs_vc));
+  Particles4 lift = Scale(Sub(Scale(cross, s), Scale(vr, _mm_mul_ps(_mm_mul_ps(vc, cl), inv))),
+                          _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(g.lift), vc), s), inv));
+  Particles4 f = Scale(Scale(Add(drag, lift), _mm_set1_ps(-0.25f * kAirDensity)), _mm_set1_ps(1.0f / 3.0f));
+  __m128 zero = _mm_setzero_ps();
+  return {Select(still, zero, f.x), Select(still, zero, f.y), Select(still, zero, f.z)};
+}
+
+// CellForces for cells c .. c + 3 of cell row r: eight forces, the two triangles of each cell in turn.
+void CellForces4(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int c,
+                 int r) {
+  int i00 = g.Index(c, r), i01 = i00 + g.nx;
+  Particles4 x00 = Load4(x, i00), x01 = Load4(x, i01), x10 = Load4(x, i00 + 1), x11 = Load4(x, i01 + 1);
+  Particles4 v00 = Load4(v, i00), v01 = Load4(v, i01), v10 = Load4(v, i00 + 1), v11 = Load4(v, i01 + 1);
+  __m128 speed = _mm_loadu_ps(air_speed + c);
+  Particles4 air = {_mm_mul_ps(_mm_set1_ps(g.wind_direction.x), speed),
+                    _mm_mul_ps(_mm_set1_ps(g.wind_direction.y), speed),
+                    _mm_mul_ps(_mm_set1_ps(g.wind_direction.z), speed)};
+  __m128 third = _mm_set1_ps(1.0f / 3.0f);
+  Particles4 a =
+      TriangleForces(g, Cross(Sub(x01, x00), Sub(x10, x00)), Sub(Scale(Add(Add(v00, v01), v10), third), air));
+  Particles4 b =
+      TriangleForces(g, Cross(Sub(x01, x10), Sub(x11, x10)), Sub(Scale(Add(Add(v10, v01), v11), third), air));
+  // Interleaved as the scalar kernel writes them: a0 b0 a1 b1, then a2 b2 a3 b3
+  int cell = r * (g.nx - 1) + c;
+  Store4(force, 2 * cell, {_mm_unpacklo_ps(a.x, b.x), _mm_unpacklo_ps(a.y, b.y), _mm_unpacklo_ps(a.z, b.z)});
+  Store4(force, 2 * cell + 4, {_mm_unpackhi_ps(a.x, b.x), _mm_unpackhi_ps(a.y, b.y), _mm_unpackhi_ps(a.z, b.z)});
+}
+
 }  // namespace
+
+void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r) {
+  int c = 0;
+  for (; c + 4 <= g.nx - 1; c += 4) CellForces4(g, x, v, air_speed, force, c, r);
+  for (; c < g.nx - 1; ++c) CellForces(g, x, v, air_speed, force, c, r);
+}
 
 void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
   int c = 0, i = g.Index(0, r);
@@ -126,6 +185,10 @@ void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stri
 }
 
 #else
+
+void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r) {
+  for (int c = 0; c < g.nx - 1; ++c) CellForces(g, x, v, air_speed, force, c, r);
+}
 
 void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
   for (int c = 0; c < g.nx; ++c) FinishParticle(g, s, g.Index(c, r), c, r);

@@ -197,5 +197,43 @@ TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
     }
 }
 
+// The CPU's aerodynamic forces (four cells at a time in SSE lanes, LaneCellForcesRow) against
+// CellForces one cell at a time, on jittered particles with random velocities in a gusty wind, a
+// cell at rest in still air and a collapsed cell among them. Bit for bit.
+TEST(ClothPasses, AerodynamicForcesInLanesGiveTheScalarForces) {
+  for (int columns : {2, 5, 6, 37, 100}) {
+    Scene scene;
+    scene.curtain.enabled = true;
+    scene.curtain.columns = columns;
+    scene.curtain.rows = 9;
+    scene.wind.speed = 3;
+    Jittered j(scene);
+    ClothConfig g = j.cloth.Config();
+    Rng rng(5);
+    std::vector<Vec3> v(j.x.size());
+    for (Vec3& u : v) u = Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * 4.0f;
+    std::vector<float> air_speed(size_t(g.nx - 1));
+    for (float& a : air_speed) a = 3 * rng.Uniform();
+    air_speed[0] = 0;  // cell (0, 1) at rest in still air
+    for (int k : {0, 1}) v[size_t(g.Index(0, 1 + k))] = v[size_t(g.Index(1, 1 + k))] = Vec3(0.0f);
+    j.x[size_t(g.Index(1, 3))] = j.x[size_t(g.Index(0, 3))];  // cell (0, 3) folded onto a line
+    j.x[size_t(g.Index(0, 4))] = j.x[size_t(g.Index(0, 3))];
+    size_t triangles = 2 * size_t(g.nx - 1) * size_t(g.ny - 1);
+    std::vector<Vec3> lanes(triangles, Vec3(7.0f)), scalar(triangles, Vec3(-7.0f));
+    for (int r = 0; r < g.ny - 1; ++r) {
+      cloth::LaneCellForcesRow(g, j.x.data(), v.data(), air_speed.data(), lanes.data(), r);
+      for (int c = 0; c < g.nx - 1; ++c)
+        cloth::CellForces(g, j.x.data(), v.data(), air_speed.data(), scalar.data(), c, r);
+    }
+    int zero = 0;
+    for (size_t t = 0; t < triangles; ++t) {
+      ASSERT_EQ(std::memcmp(&lanes[t], &scalar[t], sizeof(Vec3)), 0) << "triangle " << t << " columns " << columns;
+      zero += scalar[t] == Vec3(0.0f);
+    }
+    EXPECT_GE(zero, 2) << "the still and the collapsed cells exert nothing";
+    EXPECT_LT(zero, int(triangles) / 2);
+  }
+}
+
 }  // namespace
 }  // namespace sheer
