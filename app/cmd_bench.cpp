@@ -141,7 +141,7 @@ int RunBench(const BenchOptions& o) {
     if (peer) {
       Triangles tris = renderer->CopyTriangles();
       embree_build.push_back(embree->Build(tris.p0, tris.p1, tris.p2));
-      // Every level of the frame as one batch: the leaf triangles are gathered once, as in a frame
+      // Every level of the frame as one batch: the triangles are packed once, as in a frame
       RayBatch frame_rays;
       for (const RayBatch& level : renderer->CapturedRays()) {
         frame_rays.origin.insert(frame_rays.origin.end(), level.origin.begin(), level.origin.end());

@@ -18,6 +18,6 @@ constexpr int kPacketRays = 4;
 // direction is zero or not finite, the rays' watertight axis permutations differ, or the origin
 // lies on a split plane the walk meets (there the children's order depends on the direction).
 // The caller then traces the rays one by one. Always false where the target has no SSE2.
-bool IntersectClosestPacket(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, const Ray* rays, Hit* hits);
+bool IntersectClosestPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, Hit* hits);
 
 }  // namespace sheer

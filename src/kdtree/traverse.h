@@ -225,9 +225,10 @@ SHEER_CPU_GPU SHEER_INLINE void TraverseLeaves(const KdTreeView& tree, const Ray
   }
 }
 
-// The triangles of the leaves, by position in the tree's index list: read through the index
-// list (tools and tests), or gathered into leaf order once per tree (the tracer), which saves
-// the indirection and three scattered vertex loads per test.
+// The triangles of the leaves, by position in the tree's index list, read through the index list:
+// from the triangle buffers (tools and tests: three scattered vertex loads per test), or from the
+// triangles packed once per frame as the walk reads them (the tracer: one 40-byte load, from an
+// array of one entry per triangle rather than one per leaf reference, docs/kdtree.md).
 struct IndexedLeafTriangles {
   const uint32_t* indices;
   TriangleView tris;
@@ -237,9 +238,10 @@ struct IndexedLeafTriangles {
   }
 };
 
-struct GatheredLeafTriangles {
-  const LeafTriangle* refs;
-  SHEER_CPU_GPU const LeafTriangle& operator[](uint32_t ref) const { return refs[ref]; }
+struct PackedLeafTriangles {
+  const uint32_t* indices;
+  const LeafTriangle* packed;  // per triangle
+  SHEER_CPU_GPU const LeafTriangle& operator[](uint32_t ref) const { return packed[indices[ref]]; }
 };
 
 // The triangles a ray tested lately (a direct-mapped mailbox, Amanatides and Woo 1987): a triangle
@@ -434,12 +436,12 @@ SHEER_CPU_GPU Vec3 Transmittance(const KdTreeView& tree, const TriangleView& tri
   return Transmittance(tree, IndexedLeafTriangles{tree.indices, tris}, ray, tmax, surface_transmittance, occluder);
 }
 
-// Gathers the triangles of every leaf into leaf order (out holds index_count entries).
+// Packs every triangle as the walk reads it (out holds tris.count entries).
 template <class B>
-void GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris, uint32_t index_count, LeafTriangle* out) {
-  IndexedLeafTriangles indexed{tree.indices, tris};
-  ParallelFor<B>("kdtree.gather_leaf_triangles", index_count,
-                 [=] SHEER_CPU_GPU(int64_t i) { out[i] = indexed[uint32_t(i)]; });
+void PackTriangles(const TriangleView& tris, LeafTriangle* out) {
+  ParallelFor<B>("kdtree.pack_triangles", tris.count, [=] SHEER_CPU_GPU(int64_t i) {
+    out[i] = MakeLeafTriangle(tris.p0[i], tris.p1[i], tris.p2[i], uint32_t(i));
+  });
 }
 
 }  // namespace sheer

@@ -9,7 +9,7 @@ namespace {
 // The closest hits of up to kPacketRays rays with t in (0, tmax[l]) (tmax null: unbounded):
 // walked together where the packet walk takes them (a full, unbounded packet from one origin),
 // else one by one. The hits are the same either way.
-void ClosestHits(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, const Ray* rays, const float* tmax,
+void ClosestHits(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, const float* tmax,
                  int count, Hit* hits) {
   bool unbounded = count == kPacketRays;
   for (int l = 0; tmax && l < count; ++l) unbounded = unbounded && tmax[l] == kInfinity;
@@ -20,7 +20,7 @@ void ClosestHits(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris,
 
 }  // namespace
 
-void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin,
+void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit) {
   // Packets of consecutive rays: a packet never straddles a scatter block, so its rays are
   // neighbours in the camera order (a row of four pixels of a square)
@@ -42,7 +42,7 @@ void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangle
   });
 }
 
-void TraceDistancesInPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count,
+void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t) {
   ParallelFor<CpuBackend>("tracer.trace_batch", (int64_t(count) + kPacketRays - 1) / kPacketRays, [=](int64_t i) {
     uint32_t first = uint32_t(i) * kPacketRays;

@@ -79,10 +79,10 @@ class Tracer {
  private:
   // False, with nothing written, where the tile's rays would pass settings.max_tile_rays (a tile
   // of one pixel always finishes: the weight cutoff bounds its rays).
-  bool TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+  bool TraceTile(const KdTreeView& tree, const TriangleView& tris, const PackedLeafTriangles& leaf_tris,
                  const Camera& camera, const TracerSettings& settings, uint32_t first_pixel, uint32_t pixel_count);
-  // The tree's leaf triangles in leaf order, gathered into leaf_tris_.
-  GatheredLeafTriangles GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris);
+  // The tree's leaf triangles: the triangles packed into packed_tris_, read through its index list.
+  PackedLeafTriangles PackLeafTriangles(const KdTreeView& tree, const TriangleView& tris);
   void Grow(size_t rays);
 
   Vector<Material> materials_;
@@ -96,8 +96,8 @@ class Tracer {
   // Spawn candidates (two per ray of a level), their compaction and the kept candidates' rays.
   Vector<uint32_t> spawn_flags_, spawn_offsets_, spawn_index_;
   Vector<Vec3> spawn_origin_, spawn_direction_, spawn_weight_;
-  Vector<Vec3> accum_;              // linear radiance of every pixel of the frame
-  Vector<LeafTriangle> leaf_tris_;  // the current tree's leaf triangles in leaf order
+  Vector<Vec3> accum_;                // linear radiance of every pixel of the frame
+  Vector<LeafTriangle> packed_tris_;  // the frame's triangles as the walk reads them
   // TraceBatch's rays and hit distances.
   Vector<Vec3> batch_origin_, batch_direction_;
   Vector<float> batch_tmax_, batch_t_;

@@ -89,7 +89,7 @@ struct ShadowCache {
 // through the transmittance of the surfaces between (coloured, partial shadows). cache, where
 // given, carries each light's last occluder from one shading point to the next.
 SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
-                                   const GatheredLeafTriangles& leaf_tris, Vec3 d, const Hit& hit, ShadowCache* cache) {
+                                   const PackedLeafTriangles& leaf_tris, Vec3 d, const Hit& hit, ShadowCache* cache) {
   const Material& m = scene.materials[tris.material[hit.tri]];
   Vec3 L = m.emission + AmbientReflectance(m) * scene.ambient;
   if (!HasNonDeltaLobes(m)) return L;  // no light reaches the eye through a delta lobe here
@@ -216,13 +216,13 @@ inline RayScatter MakeRayScatter(uint32_t n) {
 
 // Step 2 for rays that share their origin, on the CPU: packets of four neighbouring rays
 // walked together (kdtree/packet.h), the same hits as one by one (trace_packets.cpp).
-void TraceSharedOriginPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin,
+void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit);
 
 // Step 2: the closest hit of every ray of a level. The camera rays (shared_origin) go in packets
 // on the CPU; on CUDA each thread walks one ray.
 template <class B>
-void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
+void TraceLevel(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
                 const Vec3* origin, const Vec3* direction, Hit* hit, bool shared_origin) {
   if constexpr (B::kKind == BackendKind::kCpu) {
     if (shared_origin) {
@@ -243,12 +243,12 @@ void TraceLevel(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, 
 
 // TraceDistances on the CPU: runs of four rays from one origin (the camera rays of a captured
 // frame) in packets, as the tracer walks them (trace_packets.cpp).
-void TraceDistancesInPackets(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count,
+void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t);
 
 // Closest-hit distances of a batch of rays (kInfinity for a miss), one ray per thread (CUDA).
 template <class B>
-void TraceDistances(const KdTreeView& tree, const GatheredLeafTriangles& leaf_tris, uint32_t count, const Vec3* origin,
+void TraceDistances(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count, const Vec3* origin,
                     const Vec3* direction, const float* tmax, float* t) {
   ParallelFor<B>("tracer.trace_batch", count, [=] SHEER_CPU_GPU(int64_t i) {
     Hit h;
@@ -318,7 +318,7 @@ constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kCameraBlockRays 
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
 void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
-               const GatheredLeafTriangles& leaf_tris, bool shadow_cache, uint32_t count, const Vec3* direction,
+               const PackedLeafTriangles& leaf_tris, bool shadow_cache, uint32_t count, const Vec3* direction,
                const Vec3* weight, const Hit* hit, Vec3* radiance) {
   RayScatter scatter = MakeRayScatter(count);
   constexpr uint32_t run = kShadeRun<B>;
@@ -404,7 +404,7 @@ double Tracer<B>::TraceBatch(const KdTreeView& tree, const TriangleView& tris, c
   batch_tmax_ = rays.tmax;
   batch_t_.resize(rays.size());
   auto t0 = std::chrono::steady_clock::now();
-  GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
+  PackedLeafTriangles leaf_tris = PackLeafTriangles(tree, tris);
   if constexpr (B::kKind == BackendKind::kCpu)
     TraceDistancesInPackets(tree, leaf_tris, uint32_t(rays.size()), Data(batch_origin_), Data(batch_direction_),
                             Data(batch_tmax_), Data(batch_t_));
@@ -418,10 +418,10 @@ double Tracer<B>::TraceBatch(const KdTreeView& tree, const TriangleView& tris, c
 }
 
 template <class B>
-GatheredLeafTriangles Tracer<B>::GatherLeafTriangles(const KdTreeView& tree, const TriangleView& tris) {
-  if (leaf_tris_.size() < tree.index_count) leaf_tris_.resize(tree.index_count);
-  sheer::GatherLeafTriangles<B>(tree, tris, tree.index_count, Data(leaf_tris_));
-  return GatheredLeafTriangles{Data(leaf_tris_)};
+PackedLeafTriangles Tracer<B>::PackLeafTriangles(const KdTreeView& tree, const TriangleView& tris) {
+  if (packed_tris_.size() < tris.count) packed_tris_.resize(tris.count);
+  PackTriangles<B>(tris, Data(packed_tris_));
+  return PackedLeafTriangles{tree.indices, Data(packed_tris_)};
 }
 
 template <class B>
@@ -437,7 +437,7 @@ void Tracer<B>::Grow(size_t rays) {
 }
 
 template <class B>
-bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const GatheredLeafTriangles& leaf_tris,
+bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, const PackedLeafTriangles& leaf_tris,
                           const Camera& camera, const TracerSettings& settings, uint32_t first_pixel,
                           uint32_t pixel_count) {
   using Clock = std::chrono::steady_clock;
@@ -517,7 +517,7 @@ void Tracer<B>::Render(const KdTreeView& tree, const TriangleView& tris, const C
   if (accum_.size() != pixels) accum_.resize(pixels);
   uint32_t tile = std::max(1u, settings.tile_pixels);
   auto t0 = std::chrono::steady_clock::now();
-  GatheredLeafTriangles leaf_tris = GatherLeafTriangles(tree, tris);
+  PackedLeafTriangles leaf_tris = PackLeafTriangles(tree, tris);
   timings.trace_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   // Tiles in pixel order; one over its ray budget is traced again in halves (the image does not
   // depend on the tile size)

@@ -23,10 +23,10 @@ struct PacketScene {
   explicit PacketScene(const Triangles& t) : mesh(std::make_unique<TestMesh>(t)) {
     ZhouBuilder<CpuBackend> builder;
     builder.Build(mesh->View(), &tree);
-    leaf_tris.resize(tree.View().index_count);
-    GatherLeafTriangles<CpuBackend>(tree.View(), mesh->View(), tree.View().index_count, Data(leaf_tris));
+    leaf_tris.resize(mesh->View().count);
+    PackTriangles<CpuBackend>(mesh->View(), Data(leaf_tris));
   }
-  GatheredLeafTriangles Leaves() const { return GatheredLeafTriangles{Data(leaf_tris)}; }
+  PackedLeafTriangles Leaves() const { return PackedLeafTriangles{tree.View().indices, Data(leaf_tris)}; }
 };
 
 bool SameHit(const Hit& a, const Hit& b) {

@@ -264,9 +264,9 @@ TEST(Tracer, CameraPacketsGiveEveryRayItsOwnHit) {
   KdTree<CpuBackend> tree;
   ZhouBuilder<CpuBackend> builder;
   builder.Build(buffers.View(), &tree);
-  thrust::host_vector<LeafTriangle> leaf_tris(tree.View().index_count);
-  GatherLeafTriangles<CpuBackend>(tree.View(), buffers.View(), tree.View().index_count, Data(leaf_tris));
-  GatheredLeafTriangles leaves{Data(leaf_tris)};
+  thrust::host_vector<LeafTriangle> leaf_tris(buffers.View().count);
+  PackTriangles<CpuBackend>(buffers.View(), Data(leaf_tris));
+  PackedLeafTriangles leaves{tree.View().indices, Data(leaf_tris)};
   const uint32_t width = 61, height = 47, n = width * height;  // 2867 rays: three blocks, a short packet
   std::vector<Vec3> origin(n, Vec3(0.1f, 0.2f, 4.0f)), direction(n);
   for (uint32_t i = 0; i < n; ++i)
