@@ -116,8 +116,8 @@ SHEER_INLINE void TestTriangle(const PacketRay& ray, const LeafTriangle& tri, in
 // TraverseLeaves with lanes: the same node steps per lane, the children in the shared order,
 // a lane's far child pushed with its own interval. A lane leaves the walk where its walk would
 // stop (an entry that starts beyond its closest hit). False where the origin lies on a split.
-bool WalkPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const PacketRay& ray, int lanes,
-                Lanes t0, Lanes t1, PacketHits* hits) {
+bool WalkPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const PacketRay& ray, int lanes, Lanes t0,
+                Lanes t1, PacketHits* hits) {
   struct Entry {
     uint32_t node;
     int lanes;
@@ -194,8 +194,7 @@ bool WalkPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, co
 
 }  // namespace
 
-bool IntersectClosestPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays,
-                            Hit* hits) {
+bool IntersectClosestPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, Hit* hits) {
   PacketRay ray;
   alignas(16) float sx[kPacketRays], sy[kPacketRays], sz[kPacketRays], d[3][kPacketRays];
   alignas(16) float t0[kPacketRays], t1[kPacketRays];
