@@ -327,19 +327,33 @@ void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const 
   }
 }
 
+// Predicts row r's particles, gathering their forces first where the aerodynamics were just updated.
+SHEER_CPU_GPU inline void PredictRow(const ClothConfig& g, const ClothState& s, int r, bool gather) {
+  for (int c = 0; c < g.nx; ++c) {
+    int particle = g.Index(c, r);
+    if (gather) s.force[particle] = GatherForce(g, s.triangle_force, c, r);
+    PredictParticle(g, s, particle, r);
+  }
+}
+
 // How a pass solves its colours' runs of free constraints: Run, count constraints from particle
-// a in steps of `stride`. FreeRuns takes them one constraint at a time (SolveFreeRun); the CPU's
-// LaneFreeRuns (lanes.cpp) four at a time in SSE2 lanes where they lie side by side in memory (a
-// run of consecutive constraints), each lane with a constraint's float operations in the scalar
-// order, so the positions are the same bit for bit.
+// a in steps of `stride`; and how the first pass predicts a row (Predict). FreeRuns takes them one
+// constraint and one particle at a time (SolveFreeRun, PredictRow); the CPU's LaneFreeRuns
+// (lanes.cpp) four at a time in SSE2 lanes where they lie side by side in memory (a run of
+// consecutive constraints, a row's particles), each lane with the scalar float operations in
+// their order, so the positions are the same bit for bit.
 struct FreeRuns {
   SHEER_CPU_GPU void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
     SolveFreeRun(x, e, offset, a, stride, count);
+  }
+  SHEER_CPU_GPU void Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const {
+    PredictRow(g, s, r, gather);
   }
 };
 
 struct LaneFreeRuns {
   void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;
+  void Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const;
 };
 
 template <class B>
@@ -358,12 +372,7 @@ SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothSt
   const EdgeColour& first = p.colour[0];
   int row = i / runs, first_j = (i - row * runs) * p.run;
   int r = first.r0 + first.r_step * row;
-  if (extra & kPredict)
-    for (int c = 0; c < g.nx; ++c) {
-      int particle = g.Index(c, r);
-      if (extra & kGather) s.force[particle] = GatherForce(g, s.triangle_force, c, r);
-      PredictParticle(g, s, particle, r);
-    }
+  if (extra & kPredict) free_runs.Predict(g, s, r, (extra & kGather) != 0);
   for (int k = 0; k < p.count; ++k) {
     const EdgeColour& e = p.colour[k];
     int a = g.Index(e.c0 + e.c_step * first_j, r), count = e.nc - first_j < p.run ? e.nc - first_j : p.run;

@@ -160,7 +160,30 @@ void CellForces4(const ClothConfig& g, const Vec3* x, const Vec3* v, const float
   Store4(force, 2 * cell + 4, {_mm_unpackhi_ps(a.x, b.x), _mm_unpackhi_ps(a.y, b.y), _mm_unpackhi_ps(a.z, b.z)});
 }
 
+// PredictParticle for particles i .. i + 3 of a row r > 0 (every particle free, inverse mass m).
+void PredictParticles4(const ClothState& s, int i, float m) {
+  Particles4 x = Load4(s.x, i), v = Load4(s.v, i), f = Load4(s.force, i);
+  __m128 h = _mm_set1_ps(s.h), w = _mm_set1_ps(m);
+  // vel = v + (m f) h; x_prev = x; x += vel h
+  Particles4 vel = Add(v, Scale(Scale(f, w), h));
+  Store4(s.x_prev, i, x);
+  Store4(s.x, i, Add(x, Scale(vel, h)));
+  Store4(s.v, i, vel);
+}
+
 }  // namespace
+
+void LaneFreeRuns::Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const {
+  if (r == 0) {
+    PredictRow(g, s, r, gather);
+    return;
+  }
+  int i = g.Index(0, r), c = 0;
+  if (gather)
+    for (int k = 0; k < g.nx; ++k) s.force[i + k] = GatherForce(g, s.triangle_force, k, r);
+  for (; c + 4 <= g.nx; c += 4) PredictParticles4(s, i + c, g.inverse_mass);
+  for (; c < g.nx; ++c) PredictParticle(g, s, i + c, r);
+}
 
 void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r) {
   int c = 0;
@@ -185,6 +208,10 @@ void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stri
 }
 
 #else
+
+void LaneFreeRuns::Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const {
+  PredictRow(g, s, r, gather);
+}
 
 void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r) {
   for (int c = 0; c < g.nx - 1; ++c) CellForces(g, x, v, air_speed, force, c, r);
