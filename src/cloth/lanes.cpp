@@ -41,73 +41,12 @@ void Store4(Vec3* x, int i, const Particles4& p) {
 }
 
 __m128 Select(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
-
-// SolveFreeDistance for particles a + l and a + l + offset, l = 0 .. 3, with its operations lane
-// by lane (a lane whose particles coincide keeps them).
-void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
-  Particles4 pa = Load4(x, a), pb = Load4(x, a + offset);
-  __m128 dx = _mm_sub_ps(pa.x, pb.x), dy = _mm_sub_ps(pa.y, pb.y), dz = _mm_sub_ps(pa.z, pb.z);
-  __m128 l2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-  __m128 apart = _mm_cmpnlt_ps(l2, _mm_set1_ps(1e-18f));
-  __m128 l = _mm_sqrt_ps(l2);
-  __m128 s = _mm_div_ps(_mm_mul_ps(_mm_set1_ps(k), _mm_sub_ps(_mm_set1_ps(rest), l)), l);
-  __m128 sx = _mm_mul_ps(dx, s), sy = _mm_mul_ps(dy, s), sz = _mm_mul_ps(dz, s);
-  Store4(x, a,
-         {Select(apart, _mm_add_ps(pa.x, sx), pa.x), Select(apart, _mm_add_ps(pa.y, sy), pa.y),
-          Select(apart, _mm_add_ps(pa.z, sz), pa.z)});
-  Store4(x, a + offset,
-         {Select(apart, _mm_sub_ps(pb.x, sx), pb.x), Select(apart, _mm_sub_ps(pb.y, sy), pb.y),
-          Select(apart, _mm_sub_ps(pb.z, sz), pb.z)});
+Particles4 Select(__m128 mask, const Particles4& a, const Particles4& b) {
+  return {Select(mask, a.x, b.x), Select(mask, a.y, b.y), Select(mask, a.z, b.z)};
 }
 
-// Whether a lane's particle is inside a grown collider, where PushOut moves it (a NaN lane
-// counts as inside: PushOut's tests all fail for it too).
-__m128 InsideCollider(const Collider& k, const Particles4& p) {
-  if (k.type == Collider::kSphere) {
-    __m128 dx = _mm_sub_ps(p.x, _mm_set1_ps(k.center.x)), dy = _mm_sub_ps(p.y, _mm_set1_ps(k.center.y));
-    __m128 dz = _mm_sub_ps(p.z, _mm_set1_ps(k.center.z));
-    __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-    return _mm_cmpnge_ps(d2, _mm_set1_ps(k.radius * k.radius));
-  }
-  __m128 below = _mm_or_ps(_mm_or_ps(_mm_cmple_ps(p.x, _mm_set1_ps(k.lo.x)), _mm_cmple_ps(p.y, _mm_set1_ps(k.lo.y))),
-                           _mm_cmple_ps(p.z, _mm_set1_ps(k.lo.z)));
-  __m128 above = _mm_or_ps(_mm_or_ps(_mm_cmpge_ps(p.x, _mm_set1_ps(k.hi.x)), _mm_cmpge_ps(p.y, _mm_set1_ps(k.hi.y))),
-                           _mm_cmpge_ps(p.z, _mm_set1_ps(k.hi.z)));
-  __m128 outside = _mm_or_ps(below, above);
-  return _mm_xor_ps(outside, _mm_castsi128_ps(_mm_set1_epi32(-1)));
-}
-
-// FinishParticle for particles i .. i + 3 (columns c .. c + 3 of row r > 0); false, with nothing
-// written, where one of them is inside a collider.
-bool FinishParticles4(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
-  Particles4 p = Load4(s.x, i);
-  if (g.tethers) {
-    Particles4 anchor = Load4(s.x, c);
-    __m128 dx = _mm_sub_ps(p.x, anchor.x), dy = _mm_sub_ps(p.y, anchor.y), dz = _mm_sub_ps(p.z, anchor.z);
-    __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-    float limit = float(r) * g.dy;
-    __m128 over = _mm_cmpgt_ps(d2, _mm_set1_ps(limit * limit));
-    if (_mm_movemask_ps(over) != 0) {
-      __m128 scale = _mm_div_ps(_mm_set1_ps(limit), _mm_sqrt_ps(d2));
-      p = {Select(over, _mm_add_ps(anchor.x, _mm_mul_ps(dx, scale)), p.x),
-           Select(over, _mm_add_ps(anchor.y, _mm_mul_ps(dy, scale)), p.y),
-           Select(over, _mm_add_ps(anchor.z, _mm_mul_ps(dz, scale)), p.z)};
-    }
-  }
-  for (uint32_t k = 0; k < g.collider_count; ++k)
-    if (_mm_movemask_ps(InsideCollider(s.colliders[k], p)) != 0) return false;
-  // Larger(a, b) is a > b ? a : b, which is what maxps computes
-  p.z = _mm_max_ps(p.z, _mm_set1_ps(g.wall_z + kClothMargin));
-  p.y = _mm_max_ps(p.y, _mm_set1_ps(kClothMargin));
-  Store4(s.x, i, p);
-  Particles4 prev = Load4(s.x_prev, i);
-  __m128 f = _mm_set1_ps(s.inv_h * s.keep);
-  Store4(s.v, i,
-         {_mm_mul_ps(_mm_sub_ps(p.x, prev.x), f), _mm_mul_ps(_mm_sub_ps(p.y, prev.y), f),
-          _mm_mul_ps(_mm_sub_ps(p.z, prev.z), f)});
-  return true;
-}
-
+// Vec3's operations lane by lane, each in the scalar order.
+Particles4 Splat(Vec3 v) { return {_mm_set1_ps(v.x), _mm_set1_ps(v.y), _mm_set1_ps(v.z)}; }
 Particles4 Add(const Particles4& a, const Particles4& b) {
   return {_mm_add_ps(a.x, b.x), _mm_add_ps(a.y, b.y), _mm_add_ps(a.z, b.z)};
 }
@@ -124,6 +63,55 @@ Particles4 Cross(const Particles4& a, const Particles4& b) {
           _mm_sub_ps(_mm_mul_ps(a.x, b.y), _mm_mul_ps(a.y, b.x))};
 }
 
+// SolveFreeDistance for particles a + l and a + l + offset, l = 0 .. 3, with its operations lane
+// by lane (a lane whose particles coincide keeps them).
+void SolveFreeDistance4(Vec3* x, int a, int offset, float rest, float k) {
+  Particles4 pa = Load4(x, a), pb = Load4(x, a + offset), d = Sub(pa, pb);
+  __m128 l2 = Dot(d, d);
+  __m128 apart = _mm_cmpnlt_ps(l2, _mm_set1_ps(1e-18f));
+  __m128 l = _mm_sqrt_ps(l2);
+  Particles4 step = Scale(d, _mm_div_ps(_mm_mul_ps(_mm_set1_ps(k), _mm_sub_ps(_mm_set1_ps(rest), l)), l));
+  Store4(x, a, Select(apart, Add(pa, step), pa));
+  Store4(x, a + offset, Select(apart, Sub(pb, step), pb));
+}
+
+// Whether a lane's particle is inside a grown collider, where PushOut moves it (a NaN lane
+// counts as inside: PushOut's tests all fail for it too).
+__m128 InsideCollider(const Collider& k, const Particles4& p) {
+  if (k.type == Collider::kSphere) {
+    Particles4 d = Sub(p, Splat(k.center));
+    return _mm_cmpnge_ps(Dot(d, d), _mm_set1_ps(k.radius * k.radius));
+  }
+  __m128 below = _mm_or_ps(_mm_or_ps(_mm_cmple_ps(p.x, _mm_set1_ps(k.lo.x)), _mm_cmple_ps(p.y, _mm_set1_ps(k.lo.y))),
+                           _mm_cmple_ps(p.z, _mm_set1_ps(k.lo.z)));
+  __m128 above = _mm_or_ps(_mm_or_ps(_mm_cmpge_ps(p.x, _mm_set1_ps(k.hi.x)), _mm_cmpge_ps(p.y, _mm_set1_ps(k.hi.y))),
+                           _mm_cmpge_ps(p.z, _mm_set1_ps(k.hi.z)));
+  __m128 outside = _mm_or_ps(below, above);
+  return _mm_xor_ps(outside, _mm_castsi128_ps(_mm_set1_epi32(-1)));
+}
+
+// FinishParticle for particles i .. i + 3 (columns c .. c + 3 of row r > 0); false, with nothing
+// written, where one of them is inside a collider.
+bool FinishParticles4(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
+  Particles4 p = Load4(s.x, i);
+  if (g.tethers) {
+    Particles4 anchor = Load4(s.x, c), d = Sub(p, anchor);
+    __m128 d2 = Dot(d, d);
+    float limit = float(r) * g.dy;
+    __m128 over = _mm_cmpgt_ps(d2, _mm_set1_ps(limit * limit));
+    if (_mm_movemask_ps(over) != 0)
+      p = Select(over, Add(anchor, Scale(d, _mm_div_ps(_mm_set1_ps(limit), _mm_sqrt_ps(d2)))), p);
+  }
+  for (uint32_t k = 0; k < g.collider_count; ++k)
+    if (_mm_movemask_ps(InsideCollider(s.colliders[k], p)) != 0) return false;
+  // Larger(a, b) is a > b ? a : b, which is what maxps computes
+  p.z = _mm_max_ps(p.z, _mm_set1_ps(g.wall_z + kClothMargin));
+  p.y = _mm_max_ps(p.y, _mm_set1_ps(kClothMargin));
+  Store4(s.x, i, p);
+  Store4(s.v, i, Scale(Sub(p, Load4(s.x_prev, i)), _mm_set1_ps(s.inv_h * s.keep)));
+  return true;
+}
+
 // AerodynamicForce(g, cross, vr) * (1 / 3) lane by lane.
 Particles4 TriangleForces(const ClothConfig& g, const Particles4& cross, const Particles4& vr) {
   __m128 c2 = Dot(cross, cross), s2 = Dot(vr, vr);
@@ -135,8 +123,7 @@ Particles4 TriangleForces(const ClothConfig& g, const Particles4& cross, const P
   Particles4 lift = Scale(Sub(Scale(cross, s), Scale(vr, _mm_mul_ps(_mm_mul_ps(vc, cl), inv))),
                           _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(g.lift), vc), s), inv));
   Particles4 f = Scale(Scale(Add(drag, lift), _mm_set1_ps(-0.25f * kAirDensity)), _mm_set1_ps(1.0f / 3.0f));
-  __m128 zero = _mm_setzero_ps();
-  return {Select(still, zero, f.x), Select(still, zero, f.y), Select(still, zero, f.z)};
+  return Select(still, Splat(Vec3(0.0f)), f);
 }
 
 // CellForces for cells c .. c + 3 of cell row r: eight forces, the two triangles of each cell in turn.
@@ -146,9 +133,7 @@ void CellForces4(const ClothConfig& g, const Vec3* x, const Vec3* v, const float
   Particles4 x00 = Load4(x, i00), x01 = Load4(x, i01), x10 = Load4(x, i00 + 1), x11 = Load4(x, i01 + 1);
   Particles4 v00 = Load4(v, i00), v01 = Load4(v, i01), v10 = Load4(v, i00 + 1), v11 = Load4(v, i01 + 1);
   __m128 speed = _mm_loadu_ps(air_speed + c);
-  Particles4 air = {_mm_mul_ps(_mm_set1_ps(g.wind_direction.x), speed),
-                    _mm_mul_ps(_mm_set1_ps(g.wind_direction.y), speed),
-                    _mm_mul_ps(_mm_set1_ps(g.wind_direction.z), speed)};
+  Particles4 air = Scale(Splat(g.wind_direction), speed);
   __m128 third = _mm_set1_ps(1.0f / 3.0f);
   Particles4 a =
       TriangleForces(g, Cross(Sub(x01, x00), Sub(x10, x00)), Sub(Scale(Add(Add(v00, v01), v10), third), air));

@@ -11,6 +11,15 @@
 namespace sheer {
 namespace {
 
+// A scene with only a curtain of columns x rows particles.
+Scene CurtainScene(int columns, int rows) {
+  Scene scene;
+  scene.curtain.enabled = true;
+  scene.curtain.columns = columns;
+  scene.curtain.rows = rows;
+  return scene;
+}
+
 // A curtain's positions jittered off the rest grid (the rod's row kept) and its constraint colours.
 struct Jittered {
   ClothSimulation<CpuBackend> cloth;
@@ -70,10 +79,7 @@ std::vector<Vec3> SolveSequentially(const Scene& scene) {
 TEST(ClothPasses, PassesGiveTheSamePositionsAsEveryConstraintInTurn) {
   for (int columns : {2, 5, 37, 100})
     for (bool rings : {false, true}) {
-      Scene scene;
-      scene.curtain.enabled = true;
-      scene.curtain.columns = columns;
-      scene.curtain.rows = 23;
+      Scene scene = CurtainScene(columns, 23);
       scene.curtain.sliding_rings = rings;
       std::vector<Vec3> reference = SolveSequentially(scene);
       for (bool fuse : {true, false}) {
@@ -88,10 +94,7 @@ TEST(ClothPasses, PassesGiveTheSamePositionsAsEveryConstraintInTurn) {
 
 TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
   for (bool rings : {false, true}) {
-    Scene scene;
-    scene.curtain.enabled = true;
-    scene.curtain.columns = 37;
-    scene.curtain.rows = 23;
+    Scene scene = CurtainScene(37, 23);
     scene.curtain.sliding_rings = rings;
     int fused_passes = 0, colour_passes = 0;
     std::vector<Vec3> fused = SolveOnce(scene, true, &fused_passes);
@@ -109,10 +112,7 @@ TEST(ClothPasses, FusedPassesGiveTheSamePositionsAsOnePassPerColour) {
 TEST(ClothPasses, FusedStepsGiveTheSamePositionsAsTheGpuSchedule) {
   for (int rows : {2, 3, 23})
     for (bool rings : {false, true}) {
-      Scene scene;
-      scene.curtain.enabled = true;
-      scene.curtain.columns = 37;
-      scene.curtain.rows = rows;
+      Scene scene = CurtainScene(37, rows);
       scene.curtain.sliding_rings = rings;
       scene.curtain.tethers = true;
       scene.wind.speed = 3;
@@ -138,16 +138,14 @@ TEST(ClothPasses, FusedStepsGiveTheSamePositionsAsTheGpuSchedule) {
 
 // The CPU's finish (four particles at a time in SSE lanes, LaneFinishRow) against FinishParticle
 // one by one, on positions jittered far enough that tethers pull, colliders hold some particles
-// (a box and a sphere), the wall and the floor clamp others; one particle NaN. Positions and
+// (a box and a sphere), the wall and the floor clamp others (both counted); one particle NaN. Positions and
 // velocities bit for bit.
 TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
   for (int columns : {3, 4, 37, 100})
     for (bool tethers : {true, false}) {
-      Scene scene;
-      scene.curtain.enabled = true;
-      scene.curtain.columns = columns;
-      scene.curtain.rows = 23;
+      Scene scene = CurtainScene(columns, 23);
       scene.curtain.tethers = tethers;
+      scene.curtain.rod_start.y = scene.curtain.height;  // the bottom row at rest on the floor
       Jittered j(scene);
       ClothConfig g = j.cloth.Config();
       Rng rng(11);
@@ -165,8 +163,13 @@ TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
       sphere.center = j.x[j.x.size() - 2];
       sphere.radius = 0.25f;
       std::vector<Collider> colliders = {box, sphere};
+      for (const Collider& k : colliders) {
+        int inside = 0;
+        for (const Vec3& p : j.x) inside += std::isfinite(p.y) && !(cloth::PushOut(k, p) == p);
+        EXPECT_GT(inside, 0) << "each collider holds some particles, columns " << columns;
+      }
       g.collider_count = 2;
-      g.wall_z = j.x[0].z - 2 * g.dx;
+      g.wall_z = j.x[0].z - 0.5f * g.dx;
       std::vector<Vec3> lanes_x = j.x, lanes_v(j.x.size()), scalar_x = j.x, scalar_v(j.x.size());
       cloth::ClothState s{};
       s.x_prev = x_prev.data();
@@ -179,14 +182,19 @@ TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
       for (int r = 0; r < g.ny; ++r) cloth::LaneFinishRow(g, s, r);
       s.x = scalar_x.data();
       s.v = scalar_v.data();
-      int moved = 0;
+      int moved = 0, at_wall = 0, on_floor = 0;
       for (int r = 0; r < g.ny; ++r)
         for (int c = 0; c < g.nx; ++c) {
-          Vec3 before = scalar_x[size_t(g.Index(c, r))];
+          Vec3& p = scalar_x[size_t(g.Index(c, r))];
+          Vec3 before = p;
           cloth::FinishParticle(g, s, g.Index(c, r), c, r);
-          moved += !(scalar_x[size_t(g.Index(c, r))] == before);
+          moved += !(p == before);
+          at_wall += p.z == g.wall_z + kClothMargin;
+          on_floor += p.y == kClothMargin;
         }
       EXPECT_GT(moved, g.nx) << "the finish moves particles";
+      EXPECT_GT(at_wall, 0) << "the wall clamps some";
+      EXPECT_GT(on_floor, 0) << "the floor clamps some";
       for (size_t i = 0; i < j.x.size(); ++i) {
         // Bit for bit, NaN included
         ASSERT_EQ(std::memcmp(&lanes_x[i], &scalar_x[i], sizeof(Vec3)), 0)
@@ -202,10 +210,7 @@ TEST(ClothPasses, FinishInLanesGivesTheScalarPositionsAndVelocities) {
 // cell at rest in still air and a collapsed cell among them. Bit for bit.
 TEST(ClothPasses, AerodynamicForcesInLanesGiveTheScalarForces) {
   for (int columns : {2, 5, 6, 37, 100}) {
-    Scene scene;
-    scene.curtain.enabled = true;
-    scene.curtain.columns = columns;
-    scene.curtain.rows = 9;
+    Scene scene = CurtainScene(columns, 9);
     scene.wind.speed = 3;
     Jittered j(scene);
     ClothConfig g = j.cloth.Config();
