@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+#include <system_error>
+#include <vector>
 
 namespace sheer::test {
 
@@ -21,11 +24,21 @@ std::string ModelPath(const std::string& relative) {
 }
 
 std::string TempDir() {
-  static int counter = 0;
-  std::filesystem::path base = std::filesystem::temp_directory_path() /
-                               ("sheer-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-  std::filesystem::create_directories(base);
-  return base.string();
+  // Removes this process's folders when it exits.
+  struct Folders {
+    std::vector<std::string> paths;
+    ~Folders() {
+      std::error_code ignored;
+      for (const std::string& path : paths) std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static Folders folders;
+  // mkdtemp gives a new empty folder every call: a name built from the process id can meet a folder
+  // left by an earlier run whose process had the same id, with its files still in it.
+  std::string pattern = (std::filesystem::temp_directory_path() / "sheer-test-XXXXXX").string();
+  if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot create a folder like " + pattern);
+  folders.paths.push_back(pattern);
+  return pattern;
 }
 
 std::string WriteFile(const std::string& path, const std::string& text) {

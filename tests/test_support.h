@@ -9,7 +9,7 @@ namespace sheer::test {
 std::string ModelsDir();
 // Path of a model under the models folder, or "" where the folder or file is absent.
 std::string ModelPath(const std::string& relative);
-// A fresh temporary directory for one test.
+// A new empty temporary folder, removed when the test process exits.
 std::string TempDir();
 // Writes text to a file, returning its path.
 std::string WriteFile(const std::string& path, const std::string& text);
