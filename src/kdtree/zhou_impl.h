@@ -856,10 +856,10 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           if (kTraversalCost + float(count) * 2 * face * bound_scale >= best) continue;
           planes.Gather(exact, it.clipped, axis);
           auto area_below_of = [&](float s) { return 2 * (face + perimeter * (s - lo)); };
-          auto score = [&](float s, int nb, int na, float area_below) {
+          auto score = [&](float s, int nb, int na, float area_below, bool candidate = true) {
             float area_above = 2 * (face + perimeter * (hi - s));
             float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
-            if (cost < best) {
+            if (cost < best && candidate) {
               best = cost;
               best_axis = axis;
               best_s = s;
@@ -870,8 +870,12 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           // The clipped triangles counted with cursors: both loops visit planes in increasing order
           ClippedCursor at;
           for (int k = it.range[axis][0]; k < it.range[axis][1]; ++k) {
+            // A plane none of the cell's unclipped triangles owns is no candidate, but it is scored
+            // anyway and only kept out of the minimum: which planes a cell owns is a coin toss, a
+            // branch on it mispredicted, and the stop below holds at any plane (both its counts and
+            // its area grow along the axis)
             int c = axis * kAxisCandidates + k;
-            if (!(cand_owner[c] & plain)) continue;
+            bool owned = (cand_owner[c] & plain) != 0;
             float s = cand_pos[c];
             int nb = Popcount(cand_below[c] & plain), na = Popcount(cand_above[c] & plain);
             if (planes.n > 0) {
@@ -882,7 +886,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             // Further planes have no fewer triangles below and no less area below
             float area_below = area_below_of(s);
             if (kTraversalCost + float(nb) * area_below * bound_scale >= best) break;
-            score(s, nb, na, area_below);
+            score(s, nb, na, area_below, owned);
           }
           // The planes of the clipped boxes: their lower faces, then their upper faces
           const float* pos = cand_pos + axis * kAxisCandidates;
