@@ -205,18 +205,6 @@ SHEER_CPU_GPU inline PlaneMasks MasksAtIndex(const float* pos, const uint64_t* b
   if (k == 0) return {0, all};
   return {started[k - 1], above[k - 1]};
 }
-SHEER_CPU_GPU inline PlaneMasks MasksAt(const float* pos, const uint64_t* below, const uint64_t* above,
-                                        const uint64_t* started, int m, uint64_t all, float s) {
-  int k = 0, k_end = m;
-  while (k < k_end) {
-    int mid = (k + k_end) >> 1;
-    if (pos[mid] < s)
-      k = mid + 1;
-    else
-      k_end = mid;
-  }
-  return MasksAtIndex(pos, below, above, started, m, all, s, k);
-}
 
 // The first of the sorted values v[k..end) above x (or at least x), by bisection.
 SHEER_CPU_GPU inline int FirstAbove(const float* v, int k, int end, float x, bool or_equal) {
@@ -841,7 +829,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       float best = kIntersectCost * float(count);
       int best_axis = -1;
       float best_s = 0;
-      int best_below = 0, best_above = 0;
+      int best_below = 0, best_above = 0, best_k = 0;  // best_k: the first of the axis' planes at or above best_s
       float area = it.cell.SurfaceArea();
       if (count > 0 && area > 0 && it.depth < uint32_t(kMaxTreeDepth)) {
         Vec3 ext = it.cell.Extent();
@@ -856,7 +844,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           if (kTraversalCost + float(count) * 2 * face * bound_scale >= best) continue;
           planes.Gather(exact, it.clipped, axis);
           auto area_below_of = [&](float s) { return 2 * (face + perimeter * (s - lo)); };
-          auto score = [&](float s, int nb, int na, float area_below, bool candidate = true) {
+          auto score = [&](float s, int k, int nb, int na, float area_below, bool candidate) {
             float area_above = 2 * (face + perimeter * (hi - s));
             float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * inv_area;
             if (cost < best && candidate) {
@@ -865,6 +853,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               best_s = s;
               best_below = nb;
               best_above = na;
+              best_k = k;
             }
           };
           // The clipped triangles counted with cursors: both loops visit planes in increasing order
@@ -886,7 +875,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             // Further planes have no fewer triangles below and no less area below
             float area_below = area_below_of(s);
             if (kTraversalCost + float(nb) * area_below * bound_scale >= best) break;
-            score(s, nb, na, area_below, owned);
+            score(s, k, nb, na, area_below, owned);
           }
           // The planes of the clipped boxes: their lower faces, then their upper faces
           const float* pos = cand_pos + axis * kAxisCandidates;
@@ -903,8 +892,8 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             PlaneMasks pm = MasksAtIndex(pos, cand_below + axis * kAxisCandidates, cand_above + axis * kAxisCandidates,
                                          cand_started + axis * kAxisCandidates, m, all, s, k);
             at.Advance(planes, s);
-            score(s, Popcount(pm.below & plain) + at.Below(), Popcount(pm.above & plain) + at.Above(planes),
-                  area_below_of(s));
+            score(s, k, Popcount(pm.below & plain) + at.Below(), Popcount(pm.above & plain) + at.Above(planes),
+                  area_below_of(s), true);
           }
         }
       }
@@ -921,9 +910,9 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       float s = best_s;
       out_nodes[me] = KdNode::Interior(axis, s, 0);
       Aabb cell_below = ChildCell(it.cell, axis, s, 0), cell_above = ChildCell(it.cell, axis, s, 1);
-      PlaneMasks pm =
-          MasksAt(cand_pos + axis * kAxisCandidates, cand_below + axis * kAxisCandidates,
-                  cand_above + axis * kAxisCandidates, cand_started + axis * kAxisCandidates, cand_count[axis], all, s);
+      const float* pos = cand_pos + axis * kAxisCandidates;
+      PlaneMasks pm = MasksAtIndex(pos, cand_below + axis * kAxisCandidates, cand_above + axis * kAxisCandidates,
+                                   cand_started + axis * kAxisCandidates, cand_count[axis], all, s, best_k);
       uint64_t set_below = pm.below & plain, set_above = pm.above & plain;
       for (uint64_t bits = it.clipped; bits; bits &= bits - 1) {
         int j = LowestBit(bits);
@@ -957,10 +946,10 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       below = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace, {}};
       for (int a = 0; a < 3; ++a)
         for (int e = 0; e < 2; ++e) above.range[a][e] = below.range[a][e] = it.range[a][e];
-      const float* pos = cand_pos + axis * kAxisCandidates;
-      int below_end = FirstAbove(pos, it.range[axis][0], it.range[axis][1], s, true);
-      below.range[axis][1] = uint8_t(below_end);
-      above.range[axis][0] = uint8_t(FirstAbove(pos, below_end, it.range[axis][1], s, false));
+      // The split lies strictly inside the cell, so the planes below it in the cell end at best_k
+      // and those above start past the split's own plane, where it is a candidate
+      below.range[axis][1] = uint8_t(best_k);
+      above.range[axis][0] = uint8_t(best_k + (best_k < cand_count[axis] && pos[best_k] == s ? 1 : 0));
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;
