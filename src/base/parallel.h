@@ -56,8 +56,9 @@ void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2)
 }
 
 // ParallelFor for items of equal cost in a loop run hundreds of times a frame (the cloth's
-// substeps): on the CPU one even share of [0, n) per thread, since handing out guided chunks
-// costs more there than any imbalance.
+// substeps), or in passes that read what the pass before wrote (the kd-tree's large stage): on
+// the CPU one even share of [0, n) per thread, the same share every call, since handing out
+// guided chunks costs more there than any imbalance, and sends the data to the other core.
 template <class B, class F>
 void ParallelForEven(const char* description, int64_t n, F f) {
   if constexpr (B::kKind == BackendKind::kCpu) {

@@ -358,8 +358,11 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   float* bn_split = Data(z.bn_split);
 
   // Nodes without an empty-space cut: the binned SAH plane over the three axes (ties: the
-  // longest axis, the median)
-  ParallelFor<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+  // longest axis, the median). This pass, the classification and the scatter take the chunks in
+  // even shares, the same share of each to a thread, so a thread finds the references it reads in
+  // its own cache, where the pass before it (or the last level's scatter, in the same order) left
+  // them
+  ParallelForEven<B>("kdtree.large.bins", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
     Aabb tight = act_tight[i];
     if (EmptySpaceCut(tight, act_cell[i]).cut != 0) return;
@@ -446,7 +449,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   Aabb* box_above = Data(z.box_above);
   uint32_t* chunk_below = Data(z.chunk_below);
   uint32_t* chunk_above = Data(z.chunk_above);
-  ParallelFor<B>("kdtree.large.classify", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+  ParallelForEven<B>("kdtree.large.classify", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
     int axis = int(act_axis[i]);
     float split = act_split[i];
@@ -566,7 +569,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
   Aabb* n_ref_box = Data(z.ref_box[nxt]);
   uint32_t* sref_tri = Data(z.sref_tri);
   Aabb* sref_box = Data(z.sref_box);
-  ParallelFor<B>("kdtree.large.scatter", chunks, [=] SHEER_CPU_GPU(int64_t c) {
+  ParallelForEven<B>("kdtree.large.scatter", chunks, [=] SHEER_CPU_GPU(int64_t c) {
     uint32_t i = chunk_node[c];
     uint32_t begin, end;
     ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
