@@ -176,7 +176,8 @@ struct BinCounts {
 constexpr float kBoundSlack = 1e-5f;
 
 // The per-node steps of a level run on one thread below this many items (waking the team costs
-// more): the SAH of a node (summing its chunks' counts, 93 planes), and the bookkeeping per node or child.
+// more): the SAH of a node (summing its chunks' counts, 93 planes), and the bookkeeping per node or
+// child (the large stage's, and the output's sizes and addresses).
 constexpr int64_t kSahTeamFrom = 16, kCheapTeamFrom = 4096;
 
 // A node's references are taken in chunks of this many, the parallel items of the large stage's
@@ -980,7 +981,7 @@ void OutputStage(ZhouBuffers<B>& z, KdTree<B>* tree) {
   int levels = int(level.size()) - 1;
   for (int l = levels - 1; l >= 0; --l) {
     uint32_t begin = level[l];
-    ParallelFor<B>("kdtree.output.sizes", level[l + 1] - begin, [=] SHEER_CPU_GPU(int64_t k) {
+    auto sizes = [=] SHEER_CPU_GPU(int64_t k) {
       uint32_t i = begin + uint32_t(k);
       if (kind[i] == kSmallRootKind) {
         size[i] = nodes_used[child[i]];
@@ -989,7 +990,8 @@ void OutputStage(ZhouBuffers<B>& z, KdTree<B>* tree) {
         size[i] = 1 + size[child[i]] + size[child[i] + 1];
         nrefs[i] = nrefs[child[i]] + nrefs[child[i] + 1];
       }
-    });
+    };
+    ParallelFor<B>("kdtree.output.sizes", level[l + 1] - begin, sizes, kCheapTeamFrom);
   }
   ParallelFor<B>("kdtree.output.root", 1, [=] SHEER_CPU_GPU(int64_t) {
     addr[0] = 0;
@@ -997,7 +999,7 @@ void OutputStage(ZhouBuffers<B>& z, KdTree<B>* tree) {
   });
   for (int l = 0; l < levels; ++l) {
     uint32_t begin = level[l];
-    ParallelFor<B>("kdtree.output.addresses", level[l + 1] - begin, [=] SHEER_CPU_GPU(int64_t k) {
+    auto addresses = [=] SHEER_CPU_GPU(int64_t k) {
       uint32_t i = begin + uint32_t(k);
       if (kind[i] == kSmallRootKind) return;
       uint32_t c = child[i];
@@ -1005,7 +1007,8 @@ void OutputStage(ZhouBuffers<B>& z, KdTree<B>* tree) {
       addr[c + 1] = addr[i] + 1 + size[c];
       ref_offset[c] = ref_offset[i];
       ref_offset[c + 1] = ref_offset[i] + nrefs[c];
-    });
+    };
+    ParallelFor<B>("kdtree.output.addresses", level[l + 1] - begin, addresses, kCheapTeamFrom);
   }
   uint32_t total_nodes = B::Read(size), total_refs = B::Read(nrefs);
   tree->nodes.resize(total_nodes);
