@@ -1,4 +1,5 @@
-// The CPU's closest-hit queries in packets of neighbouring rays from one origin (kdtree/packet.h).
+// The CPU's closest-hit and shadow queries in packets of neighbouring rays from one origin
+// (kdtree/packet.h).
 #include "kdtree/packet.h"
 #include "render/tracer_impl.h"
 
@@ -19,6 +20,15 @@ void ClosestHits(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, c
 }
 
 }  // namespace
+
+void ShadowPackets::operator()(const Ray* rays, const float* tmax, int lanes, const ShadowSurfaces* surfaces,
+                               uint32_t* occluder, Vec3* tr) const {
+  static_assert(kShadowPacketRays == kPacketRays, "a group's shadow rays are one packet");
+  // A lone ray walks faster by itself
+  if ((lanes & (lanes - 1)) != 0 && TransmittancePacket(tree, leaf_tris, rays, tmax, lanes, surfaces, occluder, tr))
+    return;
+  ShadowWalks<kPacketRays>{tree, leaf_tris}(rays, tmax, lanes, surfaces, occluder, tr);
+}
 
 void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <type_traits>
 
 #include "base/compact.h"
 #include "bsdf/bsdf.h"
@@ -85,32 +86,82 @@ struct ShadowCache {
   SHEER_CPU_GPU uint32_t* Of(uint32_t light) { return light < kShadowCacheLights ? &occluder[light] : nullptr; }
 };
 
-// Whitted local illumination of one hit seen along d: emission, ambient, and every point light
-// through the transmittance of the surfaces between (coloured, partial shadows). cache, where
-// given, carries each light's last occluder from one shading point to the next.
-SHEER_CPU_GPU inline Vec3 ShadeHit(const ShadingScene& scene, const KdTreeView& tree, const TriangleView& tris,
-                                   const PackedLeafTriangles& leaf_tris, Vec3 d, const Hit& hit, ShadowCache* cache) {
-  const Material& m = scene.materials[tris.material[hit.tri]];
-  Vec3 L = m.emission + AmbientReflectance(m) * scene.ambient;
-  if (!HasNonDeltaLobes(m)) return L;  // no light reaches the eye through a delta lobe here
-  SurfacePoint sp = MakeSurfacePoint(tris, hit);
-  Vec3 wo = sp.frame.ToLocal(-d);
-  OutgoingBsdf bsdf = MakeOutgoingBsdf(m, wo);
-  for (uint32_t k = 0; k < scene.light_count; ++k) {
-    const PointLight& light = scene.lights[k];
-    Vec3 to_light = light.position - sp.p;
-    float dist2 = LengthSquared(to_light);
-    if (!(dist2 > 0)) continue;
-    Vec3 wi_world = to_light / sqrtf(dist2);
-    Vec3 wi = sp.frame.ToLocal(wi_world);
-    Vec3 f = EvalBsdf(bsdf, wi);
-    if (!(MaxComponent(f) > 0)) continue;
-    Vec3 o = OffsetRayOrigin(sp.p, sp.ng, wi_world);
-    Vec3 tr = Transmittance(tree, leaf_tris, Ray{o, wi_world}, Length(light.position - o),
-                            ShadowSurfaces{tris, scene.materials, wi_world}, cache ? cache->Of(k) : nullptr);
-    L += f * fabsf(wi.z) * light.intensity * tr / dist2;
+// The transmittance of a light's shadow rays from up to G neighbouring hits (the lanes named
+// by the bits of lanes): tr[l] = Transmittance(rays[l], tmax[l], surfaces[l]), one shadow cache
+// (occluder, or null) for all, one walk per ray. On the CPU the rays of four hits, which all
+// start at the light, walk together as a packet instead (ShadowPackets, trace_packets.cpp).
+template <int G>
+struct ShadowWalks {
+  KdTreeView tree;
+  PackedLeafTriangles leaf_tris;
+  SHEER_CPU_GPU void operator()(const Ray* rays, const float* tmax, int lanes, const ShadowSurfaces* surfaces,
+                                uint32_t* occluder, Vec3* tr) const {
+    for (int l = 0; l < G; ++l)
+      if (lanes >> l & 1) tr[l] = Transmittance(tree, leaf_tris, rays[l], tmax[l], surfaces[l], occluder);
   }
-  return L;
+};
+
+constexpr int kShadowPacketRays = 4;
+
+struct ShadowPackets {
+  KdTreeView tree;
+  PackedLeafTriangles leaf_tris;
+  void operator()(const Ray* rays, const float* tmax, int lanes, const ShadowSurfaces* surfaces, uint32_t* occluder,
+                  Vec3* tr) const;
+};
+
+// Whitted local illumination of up to G neighbouring hits (hit[g] seen along d[g], g < count):
+// emission, ambient, and every point light through the transmittance of the surfaces between
+// (coloured, partial shadows), each light's shadow rays traced together by shadow. cache, where
+// given, carries each light's last occluder from one shading point to the next.
+template <int G, class S>
+SHEER_CPU_GPU void ShadeGroup(const ShadingScene& scene, const TriangleView& tris, const S& shadow, const Vec3* d,
+                              const Hit* hit, int count, ShadowCache* cache, Vec3* L) {
+  SurfacePoint sp[G];
+  OutgoingBsdf bsdf[G];
+  int lit = 0;  // the hits a light can reach
+  for (int g = 0; g < count; ++g) {
+    if (hit[g].tri == kNoTriangle) {
+      L[g] = Sky(scene, d[g]);
+      continue;
+    }
+    const Material& m = scene.materials[tris.material[hit[g].tri]];
+    L[g] = m.emission + AmbientReflectance(m) * scene.ambient;
+    if (!HasNonDeltaLobes(m)) continue;  // no light reaches the eye through a delta lobe here
+    sp[g] = MakeSurfacePoint(tris, hit[g]);
+    bsdf[g] = MakeOutgoingBsdf(m, sp[g].frame.ToLocal(-d[g]));
+    lit |= 1 << g;
+  }
+  for (uint32_t k = 0; lit != 0 && k < scene.light_count; ++k) {
+    const PointLight& light = scene.lights[k];
+    Ray rays[G];
+    float tmax[G] = {}, dist2[G];
+    ShadowSurfaces surfaces[G];
+    Vec3 unshadowed[G], tr[G];
+    int lanes = 0;
+    for (int g = 0; g < count; ++g) {
+      if (!(lit >> g & 1)) continue;
+      Vec3 to_light = light.position - sp[g].p;
+      dist2[g] = LengthSquared(to_light);
+      if (!(dist2[g] > 0)) continue;
+      Vec3 wi_world = to_light / sqrtf(dist2[g]);
+      Vec3 wi = sp[g].frame.ToLocal(wi_world);
+      Vec3 f = EvalBsdf(bsdf[g], wi);
+      if (!(MaxComponent(f) > 0)) continue;
+      // The shadow ray runs from the light to the offset point, so the rays of neighbouring
+      // points share their origin
+      Vec3 o = OffsetRayOrigin(sp[g].p, sp[g].ng, wi_world);
+      rays[g] = Ray{light.position, -wi_world};
+      tmax[g] = Length(light.position - o);
+      surfaces[g] = ShadowSurfaces{tris, scene.materials, wi_world};
+      unshadowed[g] = f * fabsf(wi.z) * light.intensity;
+      lanes |= 1 << g;
+    }
+    if (lanes == 0) continue;
+    shadow(rays, tmax, lanes, surfaces, cache ? cache->Of(k) : nullptr, tr);
+    for (int g = 0; g < count; ++g)
+      if (lanes >> g & 1) L[g] += unshadowed[g] * tr[g] / dist2[g];
+  }
 }
 
 // The order of a tile's camera rays: blocks of kCameraBlockSide x kCameraBlockSide pixels
@@ -312,8 +363,14 @@ void WriteSpawns(uint32_t begin, uint32_t next, uint32_t count, const uint32_t* 
 // Rays one ShadeHits iteration shades in order, carrying one ShadowCache: one square of camera
 // rays (or their spawn) on the CPU, whose workers each take many; one ray on CUDA, where a thread
 // per run would leave most of the GPU idle (so no cache there: each thread's cache starts empty).
+// Within a run, groups of kShadeGroup neighbouring rays are shaded together, their shadow rays
+// in one packet a light on the CPU.
 template <class B>
 constexpr uint32_t kShadeRun = B::kKind == BackendKind::kCpu ? kCameraBlockRays : 1;
+template <class B>
+constexpr int kShadeGroup = B::kKind == BackendKind::kCpu ? kShadowPacketRays : 1;
+template <class B>
+using ShadowTracer = std::conditional_t<B::kKind == BackendKind::kCpu, ShadowPackets, ShadowWalks<1>>;
 
 // Step 5: the radiance every ray of the tile brings back, times its path weight.
 template <class B>
@@ -322,16 +379,24 @@ void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const Triangle
                const Vec3* weight, const Hit* hit, Vec3* radiance) {
   RayScatter scatter = MakeRayScatter(count);
   constexpr uint32_t run = kShadeRun<B>;
-  static_assert(kScatterBlock % run == 0, "a run stays within one block of neighbouring rays");
+  constexpr int group = kShadeGroup<B>;
+  static_assert(kScatterBlock % run == 0 && run % group == 0, "a run stays within one block of neighbouring rays");
+  ShadowTracer<B> shadow{tree, leaf_tris};
   ParallelFor<B>("tracer.shade", scatter.Size() / run, [=] SHEER_CPU_GPU(int64_t i) {
     ShadowCache cache;
-    for (int64_t s = i * run; s < (i + 1) * run; ++s) {
-      uint32_t r = scatter(s);
-      if (r == count) return;
-      Vec3 L = hit[r].tri == kNoTriangle
-                   ? Sky(scene, direction[r])
-                   : ShadeHit(scene, tree, tris, leaf_tris, direction[r], hit[r], shadow_cache ? &cache : nullptr);
-      radiance[r] = weight[r] * L;
+    for (int64_t s = i * run; s < (i + 1) * run; s += group) {
+      uint32_t r[group];
+      Vec3 d[group], L[group];
+      Hit h[group];
+      int n = 0;
+      for (; n < group && scatter(s + n) != count; ++n) {
+        r[n] = scatter(s + n);
+        d[n] = direction[r[n]];
+        h[n] = hit[r[n]];
+      }
+      ShadeGroup<group>(scene, tris, shadow, d, h, n, shadow_cache ? &cache : nullptr, L);
+      for (int g = 0; g < n; ++g) radiance[r[g]] = weight[r[g]] * L[g];
+      if (n < group) return;
     }
   });
 }

@@ -1,5 +1,6 @@
-// Packets of rays from one origin (kdtree/packet.h): the hits of the walk together are those of
-// the rays one by one, bit for bit, and the packets the walk cannot take are refused.
+// Packets of rays from one origin (kdtree/packet.h): the hits and the shadow-ray transmittance of
+// the walk together are those of the rays one by one, bit for bit, and the packets the walk
+// cannot take are refused.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -99,6 +100,85 @@ TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
       EXPECT_EQ(c.mismatches, 0) << name << ": " << c.first;
       EXPECT_GT(c.walked, c.packets * 9 / 10) << name << ": packets refused";
       EXPECT_GT(c.hits, 0) << name;
+    }
+  }
+}
+
+// A surface for shadow rays: every fifth triangle opaque, the others coloured by triangle and by
+// where the ray crosses them (so the crossing's barycentric weights matter too), scaled per lane.
+struct LaneSurface {
+  float scale = 1;
+  Vec3 operator()(const Hit& h) const {
+    if (h.tri % 5 == 0) return Vec3(0.0f);
+    return Vec3(0.9f, 0.6f + 0.3f * h.u, 0.5f + 0.4f * h.v) * (scale * (0.7f + 0.03f * float(h.tri % 9)));
+  }
+};
+
+bool SameVec3(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+
+struct ShadowCheck {
+  int packets = 0, walked = 0, blocked = 0, partial = 0, mismatches = 0;
+  std::string first;
+};
+
+// Shadow rays from light to size x size points of a pinhole grid toward target, four neighbours a
+// packet (each lane with its own surface and tmax, some lanes left out), each packet's
+// transmittance against Transmittance's, one shadow cache for the packets as the tracer keeps it.
+ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, float reach, int size) {
+  ShadowCheck c;
+  Vec3 forward = Normalize(target - light);
+  Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+  Vec3 up = Cross(right, forward);
+  uint32_t occluder = kNoTriangle;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; x += kPacketRays) {
+      Ray rays[kPacketRays];
+      float tmax[kPacketRays];
+      LaneSurface surfaces[kPacketRays];
+      for (int l = 0; l < kPacketRays; ++l) {
+        float sx = 2 * (float(x + l) + 0.5f) / float(size) - 1, sy = 1 - 2 * (float(y) + 0.5f) / float(size);
+        rays[l] = Ray{light, Normalize(forward + right * (0.6f * sx) + up * (0.6f * sy))};
+        tmax[l] = reach * (0.2f + 0.8f * float((x + 3 * y + 5 * l) % 11) / 10);
+        surfaces[l].scale = 1.0f - 0.05f * float(l);
+      }
+      int lanes = (x / kPacketRays + y) % 7 == 0 ? 0xb : 0xf;  // now and then lane 2 is left out
+      Vec3 packet[kPacketRays];
+      c.packets++;
+      if (!TransmittancePacket(s.tree.View(), s.Leaves(), rays, tmax, lanes, surfaces, &occluder, packet)) continue;
+      c.walked++;
+      for (int l = 0; l < kPacketRays; ++l) {
+        if (!(lanes >> l & 1)) continue;
+        Vec3 single = Transmittance(s.tree.View(), s.Leaves(), rays[l], tmax[l], surfaces[l]);
+        c.blocked += single == Vec3(0.0f);
+        c.partial += single != Vec3(0.0f) && single != Vec3(1.0f);
+        if (!SameVec3(packet[l], single) && c.mismatches++ == 0)
+          c.first = "ray d=(" + std::to_string(rays[l].d.x) + "," + std::to_string(rays[l].d.y) + "," +
+                    std::to_string(rays[l].d.z) + ") tmax " + std::to_string(tmax[l]) + ": packet " +
+                    std::to_string(packet[l].y) + ", single " + std::to_string(single.y);
+      }
+    }
+  return c;
+}
+
+// Shadow rays from lights inside and outside the scene through translucent and opaque layers: the
+// packets' transmittance is the single rays', bit for bit, whatever the shadow cache holds.
+TEST(Packet, TransmittanceIsTheSingleRaysBitForBit) {
+  std::vector<std::pair<std::string, Triangles>> scenes;
+  for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
+  scenes.emplace_back("default room", DefaultRoomWithSheet());
+  for (const auto& [name, triangles] : scenes) {
+    PacketScene s(triangles);
+    Aabb b = s.tree.View().bounds;
+    Vec3 centre = b.Center();
+    float r = MaxComponent(b.Extent());
+    const Vec3 lights[] = {centre + Vec3(0.11f, 0.23f, 1.4f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
+                           centre + Vec3(0.071f, 0.033f, 0.19f) * r};
+    for (const Vec3& light : lights) {
+      ShadowCheck c = CheckShadowPackets(s, light, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 2.5f * r, 64);
+      EXPECT_EQ(c.mismatches, 0) << name << ": " << c.first;
+      EXPECT_GT(c.walked, c.packets * 9 / 10) << name << ": packets refused";
+      EXPECT_GT(c.blocked, 0) << name;
+      EXPECT_GT(c.partial, 0) << name;
     }
   }
 }
