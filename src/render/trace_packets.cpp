@@ -8,32 +8,35 @@ namespace sheer {
 namespace {
 
 // The closest hits of up to kPacketRays rays with t in (0, tmax[l]) (tmax null: unbounded):
-// walked together where the packet walk takes them (a full, unbounded packet from one origin),
-// else one by one. The hits are the same either way.
+// the unbounded ones walked together where the packet walk takes them, the others one by one.
+// The hits are the same either way.
 void ClosestHits(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, const float* tmax,
                  int count, Hit* hits) {
-  bool unbounded = count == kPacketRays;
-  for (int l = 0; tmax && l < count; ++l) unbounded = unbounded && tmax[l] == kInfinity;
-  if (unbounded && IntersectClosestPacket(tree, leaf_tris, rays, hits)) return;
+  int unbounded = 0;
   for (int l = 0; l < count; ++l)
-    IntersectClosest(tree, leaf_tris, rays[l], 0.0f, tmax ? tmax[l] : kInfinity, &hits[l]);
+    if (!tmax || tmax[l] == kInfinity) unbounded |= 1 << l;
+  int answered = IntersectClosestPacket(tree, leaf_tris, rays, unbounded, PacketWidth(), hits);
+  for (int l = 0; l < count; ++l)
+    if (!(answered >> l & 1)) IntersectClosest(tree, leaf_tris, rays[l], 0.0f, tmax ? tmax[l] : kInfinity, &hits[l]);
 }
 
 }  // namespace
 
 void ShadowPackets::operator()(const Ray* rays, const float* tmax, int lanes, const ShadowSurfaces* surfaces,
                                uint32_t* occluder, Vec3* tr) const {
-  static_assert(kShadowPacketRays == kPacketRays, "a group's shadow rays are one packet");
-  // A lone ray walks faster by itself
-  if ((lanes & (lanes - 1)) != 0 && TransmittancePacket(tree, leaf_tris, rays, tmax, lanes, surfaces, occluder, tr))
-    return;
-  ShadowWalks<kPacketRays>{tree, leaf_tris}(rays, tmax, lanes, surfaces, occluder, tr);
+  static_assert(kShadowPacketRays == kPacketRays, "a group's shadow rays are one packet call");
+  LaneSurface lane_surfaces[kPacketRays];
+  for (int l = 0; l < kPacketRays; ++l)
+    lane_surfaces[l] = {[](const void* s, const Hit& hit) { return (*static_cast<const ShadowSurfaces*>(s))(hit); },
+                        &surfaces[l]};
+  int answered = TransmittancePacket(tree, leaf_tris, rays, tmax, lanes, PacketWidth(), lane_surfaces, occluder, tr);
+  ShadowWalks<kPacketRays>{tree, leaf_tris}(rays, tmax, lanes & ~answered, surfaces, occluder, tr);
 }
 
 void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit) {
   // Packets of consecutive rays: a packet never straddles a scatter block, so its rays are
-  // neighbours in the camera order (a row of four pixels of a square)
+  // neighbours in the camera order (a row of eight pixels of a square)
   static_assert(kScatterBlock % kPacketRays == 0, "a packet stays within one block of neighbouring rays");
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<CpuBackend>("tracer.trace_packets", scatter.Size() / kPacketRays, [=](int64_t i) {

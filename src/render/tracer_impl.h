@@ -88,8 +88,8 @@ struct ShadowCache {
 
 // The transmittance of a light's shadow rays from up to G neighbouring hits (the lanes named
 // by the bits of lanes): tr[l] = Transmittance(rays[l], tmax[l], surfaces[l]), one shadow cache
-// (occluder, or null) for all, one walk per ray. On the CPU the rays of four hits, which all
-// start at the light, walk together as a packet instead (ShadowPackets, trace_packets.cpp).
+// (occluder, or null) for all, one walk per ray. On the CPU the rays of eight hits, which all
+// start at the light, walk together in packets instead (ShadowPackets, trace_packets.cpp).
 template <int G>
 struct ShadowWalks {
   KdTreeView tree;
@@ -101,7 +101,7 @@ struct ShadowWalks {
   }
 };
 
-constexpr int kShadowPacketRays = 4;
+constexpr int kShadowPacketRays = 8;
 
 struct ShadowPackets {
   KdTreeView tree;

@@ -1,6 +1,6 @@
 // Packets of rays from one origin (kdtree/packet.h): the hits and the shadow-ray transmittance of
-// the walk together are those of the rays one by one, bit for bit, and the packets the walk
-// cannot take are refused.
+// the walk together are those of the rays one by one, bit for bit, at four lanes and (where the
+// CPU has AVX2) at eight, and the packets the walk cannot take are refused.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,13 +42,14 @@ std::string Describe(const Ray& r, const Hit& packet, const Hit& single) {
 }
 
 struct PacketCheck {
-  int packets = 0, walked = 0, hits = 0, mismatches = 0;
+  int lanes = 0, walked = 0, hits = 0, mismatches = 0;
   std::string first;
 };
 
-// A pinhole image of size x size pixels from eye toward target, in packets of four neighbouring
-// pixels of a row, each packet's hits against IntersectClosest's.
-PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int size) {
+// A pinhole image of size x size pixels from eye toward target, in packets of kPacketRays
+// neighbouring pixels of a row walked width lanes at a time, each answered lane's hit against
+// IntersectClosest's.
+PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int size, int width) {
   PacketCheck c;
   Vec3 forward = Normalize(target - eye);
   Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
@@ -61,10 +62,11 @@ PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int 
         rays[l] = Ray{eye, Normalize(forward + right * (0.7f * sx) + up * (0.7f * sy))};
       }
       Hit packet[kPacketRays];
-      c.packets++;
-      if (!IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, packet)) continue;
-      c.walked++;
+      int answered = IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, (1 << kPacketRays) - 1, width, packet);
+      c.lanes += kPacketRays;
       for (int l = 0; l < kPacketRays; ++l) {
+        if (!(answered >> l & 1)) continue;
+        c.walked++;
         Hit single;
         IntersectClosest(s.tree.View(), s.Leaves(), rays[l], 0.0f, kInfinity, &single);
         c.hits += single.tri != kNoTriangle;
@@ -81,10 +83,20 @@ Triangles DefaultRoomWithSheet() {
   return t;
 }
 
+// The widths this CPU walks: 4, and 8 where it has AVX2.
+std::vector<int> Widths() {
+  std::vector<int> widths;
+  for (int w : {4, 8})
+    if (PacketWidth() >= w) widths.push_back(w);
+  return widths;
+}
+
 // Every synthetic scene and the default room with a curtain-sized sheet, seen from outside and
-// from inside: the packets' hits are the single rays' hits, and nearly every packet is walked
-// together (a packet is refused only where the eye lies on a split plane the walk meets).
+// from inside, at every width: the packets' hits are the single rays' hits, and most rays are
+// walked together (a packet is refused where its rays' axis permutations differ, or the eye
+// lies on a split plane the walk meets).
 TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
+  ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
   std::vector<std::pair<std::string, Triangles>> scenes;
   for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
   scenes.emplace_back("default room", DefaultRoomWithSheet());
@@ -95,18 +107,19 @@ TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
     float r = MaxComponent(b.Extent());
     const Vec3 eyes[] = {centre + Vec3(0.13f, 0.21f, 1.3f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
                          centre + Vec3(0.071f, 0.033f, 0.19f) * r};
-    for (const Vec3& eye : eyes) {
-      PacketCheck c = CheckCameraPackets(s, eye, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 64);
-      EXPECT_EQ(c.mismatches, 0) << name << ": " << c.first;
-      EXPECT_GT(c.walked, c.packets * 9 / 10) << name << ": packets refused";
-      EXPECT_GT(c.hits, 0) << name;
-    }
+    for (const Vec3& eye : eyes)
+      for (int width : Widths()) {
+        PacketCheck c = CheckCameraPackets(s, eye, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 64, width);
+        EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
+        EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
+        EXPECT_GT(c.hits, 0) << name;
+      }
   }
 }
 
 // A surface for shadow rays: every fifth triangle opaque, the others coloured by triangle and by
 // where the ray crosses them (so the crossing's barycentric weights matter too), scaled per lane.
-struct LaneSurface {
+struct TestSurface {
   float scale = 1;
   Vec3 operator()(const Hit& h) const {
     if (h.tri % 5 == 0) return Vec3(0.0f);
@@ -117,14 +130,15 @@ struct LaneSurface {
 bool SameVec3(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
 
 struct ShadowCheck {
-  int packets = 0, walked = 0, blocked = 0, partial = 0, mismatches = 0;
+  int lanes = 0, walked = 0, blocked = 0, partial = 0, mismatches = 0;
   std::string first;
 };
 
-// Shadow rays from light to size x size points of a pinhole grid toward target, four neighbours a
-// packet (each lane with its own surface and tmax, some lanes left out), each packet's
-// transmittance against Transmittance's, one shadow cache for the packets as the tracer keeps it.
-ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, float reach, int size) {
+// Shadow rays from light to size x size points of a pinhole grid toward target, kPacketRays
+// neighbours a packet walked width lanes at a time (each lane with its own surface and tmax, some
+// lanes left out), each answered lane's transmittance against Transmittance's, one shadow cache
+// for the packets as the tracer keeps it.
+ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, float reach, int size, int width) {
   ShadowCheck c;
   Vec3 forward = Normalize(target - light);
   Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
@@ -134,20 +148,27 @@ ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, fl
     for (int x = 0; x < size; x += kPacketRays) {
       Ray rays[kPacketRays];
       float tmax[kPacketRays];
-      LaneSurface surfaces[kPacketRays];
+      TestSurface surfaces[kPacketRays];
+      LaneSurface lane_surfaces[kPacketRays];
       for (int l = 0; l < kPacketRays; ++l) {
         float sx = 2 * (float(x + l) + 0.5f) / float(size) - 1, sy = 1 - 2 * (float(y) + 0.5f) / float(size);
         rays[l] = Ray{light, Normalize(forward + right * (0.6f * sx) + up * (0.6f * sy))};
         tmax[l] = reach * (0.2f + 0.8f * float((x + 3 * y + 5 * l) % 11) / 10);
         surfaces[l].scale = 1.0f - 0.05f * float(l);
+        lane_surfaces[l] = {[](const void* f, const Hit& h) { return (*static_cast<const TestSurface*>(f))(h); },
+                            &surfaces[l]};
       }
-      int lanes = (x / kPacketRays + y) % 7 == 0 ? 0xb : 0xf;  // now and then lane 2 is left out
+      int all = (1 << kPacketRays) - 1;
+      int lanes = (x / kPacketRays + y) % 7 == 0 ? all & ~4 : all;  // now and then lane 2 is left out
       Vec3 packet[kPacketRays];
-      c.packets++;
-      if (!TransmittancePacket(s.tree.View(), s.Leaves(), rays, tmax, lanes, surfaces, &occluder, packet)) continue;
-      c.walked++;
+      int answered =
+          TransmittancePacket(s.tree.View(), s.Leaves(), rays, tmax, lanes, width, lane_surfaces, &occluder, packet);
+      EXPECT_EQ(answered & ~lanes, 0) << "a lane left out was answered";
       for (int l = 0; l < kPacketRays; ++l) {
         if (!(lanes >> l & 1)) continue;
+        c.lanes++;
+        if (!(answered >> l & 1)) continue;
+        c.walked++;
         Vec3 single = Transmittance(s.tree.View(), s.Leaves(), rays[l], tmax[l], surfaces[l]);
         c.blocked += single == Vec3(0.0f);
         c.partial += single != Vec3(0.0f) && single != Vec3(1.0f);
@@ -160,9 +181,11 @@ ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, fl
   return c;
 }
 
-// Shadow rays from lights inside and outside the scene through translucent and opaque layers: the
-// packets' transmittance is the single rays', bit for bit, whatever the shadow cache holds.
+// Shadow rays from lights inside and outside the scene through translucent and opaque layers, at
+// every width: the packets' transmittance is the single rays', bit for bit, whatever the shadow
+// cache holds.
 TEST(Packet, TransmittanceIsTheSingleRaysBitForBit) {
+  ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
   std::vector<std::pair<std::string, Triangles>> scenes;
   for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
   scenes.emplace_back("default room", DefaultRoomWithSheet());
@@ -173,18 +196,19 @@ TEST(Packet, TransmittanceIsTheSingleRaysBitForBit) {
     float r = MaxComponent(b.Extent());
     const Vec3 lights[] = {centre + Vec3(0.11f, 0.23f, 1.4f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
                            centre + Vec3(0.071f, 0.033f, 0.19f) * r};
-    for (const Vec3& light : lights) {
-      ShadowCheck c = CheckShadowPackets(s, light, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 2.5f * r, 64);
-      EXPECT_EQ(c.mismatches, 0) << name << ": " << c.first;
-      EXPECT_GT(c.walked, c.packets * 9 / 10) << name << ": packets refused";
-      EXPECT_GT(c.blocked, 0) << name;
-      EXPECT_GT(c.partial, 0) << name;
-    }
+    for (const Vec3& light : lights)
+      for (int width : Widths()) {
+        ShadowCheck c = CheckShadowPackets(s, light, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 2.5f * r, 64, width);
+        EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
+        EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
+        EXPECT_GT(c.blocked, 0) << name;
+        EXPECT_GT(c.partial, 0) << name;
+      }
   }
 }
 
 // The eye on the root's split plane: the children's order would depend on each ray's direction,
-// so the walk refuses the packet (the caller traces its rays one by one).
+// so the walk refuses the packet at every width (the caller traces its rays one by one).
 TEST(Packet, EyeOnASplitPlaneIsRefused) {
   Triangles t;
   AddGrid(&t, Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), 16, 16);
@@ -195,28 +219,36 @@ TEST(Packet, EyeOnASplitPlaneIsRefused) {
   Vec3 eye(0.3f, 0.4f, 2.0f);
   eye[root.Axis()] = root.Split();
   Ray rays[kPacketRays];
-  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{eye, Normalize(Vec3(0.1f * float(l) - 0.15f, -0.2f, -1))};
+  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{eye, Normalize(Vec3(0.05f * float(l) - 0.15f, -0.2f, -1))};
   Hit hits[kPacketRays];
-  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, hits));
+  for (int width : Widths())
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, (1 << kPacketRays) - 1, width, hits), 0)
+        << "width " << width;
 }
 
-// Rays that do not share their origin, or a zero direction, are refused too.
-TEST(Packet, DifferentOriginsAndZeroDirectionsAreRefused) {
+// Rays that do not share their origin, a zero direction, and a packet of one ray are refused:
+// the group of lanes holding them goes unanswered, the other groups not.
+TEST(Packet, DifferentOriginsZeroDirectionsAndLoneRaysAreRefused) {
   Triangles t;
   AddGrid(&t, Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), 8, 8);
   PacketScene s(t);
   Ray rays[kPacketRays];
-  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{Vec3(0.01f, 0.02f, 3), Normalize(Vec3(0.05f * float(l), 0, -1))};
-  Hit hits[kPacketRays];
-  ASSERT_TRUE(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, hits));
-  for (int l = 0; l < kPacketRays; ++l) EXPECT_NE(hits[l].tri, kNoTriangle);
-  Ray moved[kPacketRays];
-  std::copy(rays, rays + kPacketRays, moved);
-  moved[2].o.x += 1e-3f;
-  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, hits));
-  std::copy(rays, rays + kPacketRays, moved);
-  moved[3].d = Vec3(0.0f);
-  EXPECT_FALSE(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, hits));
+  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{Vec3(0.01f, 0.02f, 3), Normalize(Vec3(0.03f * float(l), 0, -1))};
+  const int all = (1 << kPacketRays) - 1;
+  for (int width : Widths()) {
+    Hit hits[kPacketRays];
+    ASSERT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, all, width, hits), all) << "width " << width;
+    for (int l = 0; l < kPacketRays; ++l) EXPECT_NE(hits[l].tri, kNoTriangle);
+    int other_group = width == 4 ? all & ~0xf : 0;  // the lanes walked apart from lanes 0-3
+    Ray moved[kPacketRays];
+    std::copy(rays, rays + kPacketRays, moved);
+    moved[2].o.x += 1e-3f;
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, all, width, hits), other_group);
+    std::copy(rays, rays + kPacketRays, moved);
+    moved[3].d = Vec3(0.0f);
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, all, width, hits), other_group);
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, 1 << 5, width, hits), 0);
+  }
 }
 
 }  // namespace
