@@ -91,12 +91,11 @@ std::vector<int> Widths() {
   return widths;
 }
 
-// Every synthetic scene and the default room with a curtain-sized sheet, seen from outside and
-// from inside, at every width: the packets' hits are the single rays' hits, and most rays are
-// walked together (a packet is refused where its rays' axis permutations differ, or the eye
-// lies on a split plane the walk meets).
-TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
-  ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
+// check(name, scene, origin, target, size, width) for every synthetic scene and the default room
+// with a curtain-sized sheet, each from three origins (outside, outside on another side, inside)
+// toward its centre (size: the scene's largest extent), at every width this CPU walks.
+template <class F>
+void ForEachView(F check) {
   std::vector<std::pair<std::string, Triangles>> scenes;
   for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
   scenes.emplace_back("default room", DefaultRoomWithSheet());
@@ -105,16 +104,25 @@ TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
     Aabb b = s.tree.View().bounds;
     Vec3 centre = b.Center();
     float r = MaxComponent(b.Extent());
-    const Vec3 eyes[] = {centre + Vec3(0.13f, 0.21f, 1.3f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
-                         centre + Vec3(0.071f, 0.033f, 0.19f) * r};
-    for (const Vec3& eye : eyes)
-      for (int width : Widths()) {
-        PacketCheck c = CheckCameraPackets(s, eye, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 64, width);
-        EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
-        EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
-        EXPECT_GT(c.hits, 0) << name;
-      }
+    const Vec3 origins[] = {centre + Vec3(0.13f, 0.21f, 1.3f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
+                            centre + Vec3(0.071f, 0.033f, 0.19f) * r};
+    for (const Vec3& origin : origins)
+      for (int width : Widths()) check(name, s, origin, centre + Vec3(0.05f, -0.1f, 0.02f) * r, r, width);
   }
+}
+
+// Every synthetic scene and the default room with a curtain-sized sheet, seen from outside and
+// from inside, at every width: the packets' hits are the single rays' hits, and most rays are
+// walked together (a packet is refused where its rays' axis permutations differ, or the eye
+// lies on a split plane the walk meets).
+TEST(Packet, HitsAreTheSingleRayHitsBitForBit) {
+  ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
+  ForEachView([](const std::string& name, const PacketScene& s, Vec3 eye, Vec3 target, float, int width) {
+    PacketCheck c = CheckCameraPackets(s, eye, target, 64, width);
+    EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
+    EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
+    EXPECT_GT(c.hits, 0) << name;
+  });
 }
 
 // A surface for shadow rays: every fifth triangle opaque, the others coloured by triangle and by
@@ -186,25 +194,13 @@ ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, fl
 // cache holds.
 TEST(Packet, TransmittanceIsTheSingleRaysBitForBit) {
   ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
-  std::vector<std::pair<std::string, Triangles>> scenes;
-  for (const std::string& name : SyntheticSceneNames()) scenes.emplace_back(name, SyntheticScene(name));
-  scenes.emplace_back("default room", DefaultRoomWithSheet());
-  for (const auto& [name, triangles] : scenes) {
-    PacketScene s(triangles);
-    Aabb b = s.tree.View().bounds;
-    Vec3 centre = b.Center();
-    float r = MaxComponent(b.Extent());
-    const Vec3 lights[] = {centre + Vec3(0.11f, 0.23f, 1.4f) * r, centre + Vec3(-0.9f, 0.7f, -0.8f) * r,
-                           centre + Vec3(0.071f, 0.033f, 0.19f) * r};
-    for (const Vec3& light : lights)
-      for (int width : Widths()) {
-        ShadowCheck c = CheckShadowPackets(s, light, centre + Vec3(0.05f, -0.1f, 0.02f) * r, 2.5f * r, 64, width);
-        EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
-        EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
-        EXPECT_GT(c.blocked, 0) << name;
-        EXPECT_GT(c.partial, 0) << name;
-      }
-  }
+  ForEachView([](const std::string& name, const PacketScene& s, Vec3 light, Vec3 target, float size, int width) {
+    ShadowCheck c = CheckShadowPackets(s, light, target, 2.5f * size, 64, width);
+    EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
+    EXPECT_GT(c.walked, c.lanes * 4 / 5) << name << ", width " << width << ": packets refused";
+    EXPECT_GT(c.blocked, 0) << name;
+    EXPECT_GT(c.partial, 0) << name;
+  });
 }
 
 // The eye on the root's split plane: the children's order would depend on each ray's direction,
