@@ -1,10 +1,13 @@
-// kd-tree build benchmarks: the Zhou builder on a folded, curtain-like grid with a few room boxes
-// at 12.8k, 100k and 1M triangles, and the reference SAH builder (O(N log N)) at the same sizes.
+// kd-tree benchmarks: the Zhou builder on a folded, curtain-like grid with a few room boxes at
+// 12.8k, 100k and 1M triangles, the reference SAH builder (O(N log N)) at the same sizes, and the
+// walks on the 12.8k scene: camera rays and shadow rays one by one and in packets of 4 and 8 lanes.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <vector>
 
 #include "kdtree/kdtree.h"
+#include "kdtree/packet.h"
 #include "scene/buffers.h"
 
 namespace sheer {
@@ -81,6 +84,88 @@ void BM_ReferenceBuild(benchmark::State& state) {
   state.counters["sah"] = tree.stats.sah_cost;
 }
 BENCHMARK(BM_ReferenceBuild)->Arg(12800)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The 12.8k scene's tree and 320 x 320 camera rays from the room's corner toward the curtain, in
+// rows of kPacketRays pixels; each camera ray's closest hit as a shadow ray's end, the light in
+// the room's other corner.
+struct WalkScene {
+  TriangleBuffers<CpuBackend> buffers;
+  KdTree<CpuBackend> tree;
+  thrust::host_vector<LeafTriangle> leaf_tris;
+  std::vector<Ray> camera, shadow;
+  std::vector<float> shadow_tmax;
+  WalkScene() {
+    buffers.Upload(CurtainScene(12800));
+    ZhouBuilder<CpuBackend> builder;
+    builder.Build(buffers.View(), &tree);
+    leaf_tris.resize(buffers.size());
+    PackTriangles<CpuBackend>(buffers.View(), Data(leaf_tris));
+    Vec3 eye(2.5f, 1.6f, 2.5f), light(-2.5f, 2.8f, 2.5f), forward = Normalize(Vec3(0, 1.2f, -0.15f) - eye);
+    Vec3 right = Normalize(Cross(forward, Vec3(0, 1, 0))), up = Cross(right, forward);
+    for (int y = 0; y < 320; ++y)
+      for (int x = 0; x < 320; ++x) {
+        Ray r{eye, Normalize(forward + right * ((x + 0.5f) / 160 - 1) * 0.6f + up * (1 - (y + 0.5f) / 160) * 0.6f)};
+        camera.push_back(r);
+        Hit h;
+        IntersectClosest(tree.View(), Leaves(), r, 0.0f, kInfinity, &h);
+        Vec3 p = h.tri == kNoTriangle ? eye + r.d * 3.0f : eye + r.d * (h.t * 0.999f);
+        shadow.push_back(Ray{light, Normalize(p - light)});
+        shadow_tmax.push_back(Length(p - light));
+      }
+  }
+  PackedLeafTriangles Leaves() const { return PackedLeafTriangles{tree.View().indices, Data(leaf_tris)}; }
+};
+
+const WalkScene& TheWalkScene() {
+  static const WalkScene scene;
+  return scene;
+}
+
+// Camera rays' closest hits: one by one (width 0) or in packets of 4 or 8 lanes.
+void BM_CameraRays(benchmark::State& state) {
+  const WalkScene& s = TheWalkScene();
+  int width = int(state.range(0));
+  if (width > PacketWidth()) return state.SkipWithError("this CPU has no packet walk of that width");
+  Hit hits[kPacketRays];
+  for (auto _ : state) {
+    for (size_t i = 0; i < s.camera.size(); i += kPacketRays) {
+      int answered =
+          width ? IntersectClosestPacket(s.tree.View(), s.Leaves(), &s.camera[i], (1 << kPacketRays) - 1, width, hits)
+                : 0;
+      for (int l = 0; l < kPacketRays; ++l)
+        if (!(answered >> l & 1))
+          IntersectClosest(s.tree.View(), s.Leaves(), s.camera[i + l], 0.0f, kInfinity, &hits[l]);
+      benchmark::DoNotOptimize(hits);
+    }
+  }
+  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.camera.size()));
+}
+BENCHMARK(BM_CameraRays)->Arg(0)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+
+// Shadow rays from the light to the camera rays' hits, every surface half transparent (so each
+// ray walks to its end): one by one (width 0) or in packets of 4 or 8 lanes.
+void BM_ShadowRays(benchmark::State& state) {
+  const WalkScene& s = TheWalkScene();
+  int width = int(state.range(0));
+  if (width > PacketWidth()) return state.SkipWithError("this CPU has no packet walk of that width");
+  auto half = [](const Hit&) { return Vec3(0.5f); };
+  LaneSurface surfaces[kPacketRays];
+  for (LaneSurface& f : surfaces) f = {[](const void*, const Hit&) { return Vec3(0.5f); }, nullptr};
+  Vec3 tr[kPacketRays];
+  for (auto _ : state) {
+    for (size_t i = 0; i < s.shadow.size(); i += kPacketRays) {
+      int answered = width ? TransmittancePacket(s.tree.View(), s.Leaves(), &s.shadow[i], &s.shadow_tmax[i],
+                                                 (1 << kPacketRays) - 1, width, surfaces, nullptr, tr)
+                           : 0;
+      for (int l = 0; l < kPacketRays; ++l)
+        if (!(answered >> l & 1))
+          tr[l] = Transmittance(s.tree.View(), s.Leaves(), s.shadow[i + l], s.shadow_tmax[i + l], half);
+      benchmark::DoNotOptimize(tr);
+    }
+  }
+  state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.shadow.size()));
+}
+BENCHMARK(BM_ShadowRays)->Arg(0)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sheer
