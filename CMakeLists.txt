@@ -102,6 +102,10 @@ endif()
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/zhou.cpp PROPERTIES COMPILE_OPTIONS -mpopcnt)
 endif()
+# The packet walks compute the scalar watertight test's floats lane by lane: no fused
+# multiply-adds where a target pragma brings them in (AVX-512 has them).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/packet.cpp ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx2.cpp
+                            ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 sheer_stage(cloth sheer_scene)
 sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 

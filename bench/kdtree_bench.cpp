@@ -1,6 +1,7 @@
 // kd-tree benchmarks: the Zhou builder on a folded, curtain-like grid with a few room boxes at
 // 12.8k, 100k and 1M triangles, the reference SAH builder (O(N log N)) at the same sizes, and the
-// walks on the 12.8k scene: camera rays and shadow rays one by one and in packets of 4 and 8 lanes.
+// walks on the 12.8k scene: camera rays and shadow rays one by one and in packets of 4, 8 and 16
+// lanes.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -86,8 +87,8 @@ void BM_ReferenceBuild(benchmark::State& state) {
 BENCHMARK(BM_ReferenceBuild)->Arg(12800)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The 12.8k scene's tree and 320 x 320 camera rays from the room's corner toward the curtain, in
-// rows of kPacketRays pixels; each camera ray's closest hit as a shadow ray's end, the light in
-// the room's other corner.
+// the tracer's order (squares of 8 x 8 pixels, row by row inside); each camera ray's closest hit as a shadow ray's end,
+// the light in the room's other corner.
 struct WalkScene {
   TriangleBuffers<CpuBackend> buffers;
   KdTree<CpuBackend> tree;
@@ -102,16 +103,16 @@ struct WalkScene {
     PackTriangles<CpuBackend>(buffers.View(), Data(leaf_tris));
     Vec3 eye(2.5f, 1.6f, 2.5f), light(-2.5f, 2.8f, 2.5f), forward = Normalize(Vec3(0, 1.2f, -0.15f) - eye);
     Vec3 right = Normalize(Cross(forward, Vec3(0, 1, 0))), up = Cross(right, forward);
-    for (int y = 0; y < 320; ++y)
-      for (int x = 0; x < 320; ++x) {
-        Ray r{eye, Normalize(forward + right * ((x + 0.5f) / 160 - 1) * 0.6f + up * (1 - (y + 0.5f) / 160) * 0.6f)};
-        camera.push_back(r);
-        Hit h;
-        IntersectClosest(tree.View(), Leaves(), r, 0.0f, kInfinity, &h);
-        Vec3 p = h.tri == kNoTriangle ? eye + r.d * 3.0f : eye + r.d * (h.t * 0.999f);
-        shadow.push_back(Ray{light, Normalize(p - light)});
-        shadow_tmax.push_back(Length(p - light));
-      }
+    for (int i = 0; i < 320 * 320; ++i) {
+      int block = i / 64, x = block % 40 * 8 + i % 8, y = block / 40 * 8 + i % 64 / 8;
+      Ray r{eye, Normalize(forward + right * ((x + 0.5f) / 160 - 1) * 0.6f + up * (1 - (y + 0.5f) / 160) * 0.6f)};
+      camera.push_back(r);
+      Hit h;
+      IntersectClosest(tree.View(), Leaves(), r, 0.0f, kInfinity, &h);
+      Vec3 p = h.tri == kNoTriangle ? eye + r.d * 3.0f : eye + r.d * (h.t * 0.999f);
+      shadow.push_back(Ray{light, Normalize(p - light)});
+      shadow_tmax.push_back(Length(p - light));
+    }
   }
   PackedLeafTriangles Leaves() const { return PackedLeafTriangles{tree.View().indices, Data(leaf_tris)}; }
 };
@@ -121,7 +122,7 @@ const WalkScene& TheWalkScene() {
   return scene;
 }
 
-// Camera rays' closest hits: one by one (width 0) or in packets of 4 or 8 lanes.
+// Camera rays' closest hits: one by one (width 0) or in packets of 4, 8 or 16 lanes.
 void BM_CameraRays(benchmark::State& state) {
   const WalkScene& s = TheWalkScene();
   int width = int(state.range(0));
@@ -140,10 +141,10 @@ void BM_CameraRays(benchmark::State& state) {
   }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.camera.size()));
 }
-BENCHMARK(BM_CameraRays)->Arg(0)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CameraRays)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
 // Shadow rays from the light to the camera rays' hits, every surface half transparent (so each
-// ray walks to its end): one by one (width 0) or in packets of 4 or 8 lanes.
+// ray walks to its end): one by one (width 0) or in packets of 4, 8 or 16 lanes.
 void BM_ShadowRays(benchmark::State& state) {
   const WalkScene& s = TheWalkScene();
   int width = int(state.range(0));
@@ -165,7 +166,7 @@ void BM_ShadowRays(benchmark::State& state) {
   }
   state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.shadow.size()));
 }
-BENCHMARK(BM_ShadowRays)->Arg(0)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShadowRays)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace sheer

@@ -14,9 +14,10 @@
 namespace sheer {
 
 // The most rays one packet call takes.
-constexpr int kPacketRays = 8;
+constexpr int kPacketRays = 16;
 
-// The widest walk this CPU runs: 8 (AVX2), 4 (SSE2), or 0 (none: every call answers no lane).
+// The widest walk this CPU runs: 16 (AVX-512), 8 (AVX2), 4 (SSE2), or 0 (none: every call answers no
+// lane).
 int PacketWidth();
 
 // The closest hits with t in (0, inf) of the rays rays[l] of the lanes l named by the bits of

@@ -7,7 +7,9 @@
 // false, with nothing written, where the packet cannot be walked together (packet.h).
 
 namespace sheer {
-#if SHEER_LANES == 8
+#if SHEER_LANES == 16
+namespace lanes16 {
+#elif SHEER_LANES == 8
 namespace lanes8 {
 #else
 namespace lanes4 {
@@ -15,7 +17,33 @@ namespace lanes4 {
 
 // The lanes: one AVX register of eight floats, or one SSE register of four. Comparisons are
 // ordered (false with a NaN) but for VNeq, as SSE's.
-#if SHEER_LANES == 8
+#if SHEER_LANES == 16
+constexpr int kLanes = 16;
+using Lanes = __m512;
+constexpr int kLaneAlign = 64;
+inline Lanes FromMask(__mmask16 m) { return _mm512_castsi512_ps(_mm512_movm_epi32(m)); }
+inline Lanes VSet1(float x) { return _mm512_set1_ps(x); }
+inline Lanes VZero() { return _mm512_setzero_ps(); }
+inline Lanes VSplatBits(int32_t x) { return _mm512_castsi512_ps(_mm512_set1_epi32(x)); }
+inline Lanes VAdd(Lanes a, Lanes b) { return _mm512_add_ps(a, b); }
+inline Lanes VSub(Lanes a, Lanes b) { return _mm512_sub_ps(a, b); }
+inline Lanes VMul(Lanes a, Lanes b) { return _mm512_mul_ps(a, b); }
+inline Lanes VDiv(Lanes a, Lanes b) { return _mm512_div_ps(a, b); }
+inline Lanes VMin(Lanes a, Lanes b) { return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_LT_OQ), b, a); }
+inline Lanes VLt(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_LT_OQ)); }
+inline Lanes VLe(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_LE_OQ)); }
+inline Lanes VGt(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_GT_OQ)); }
+inline Lanes VEq(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ)); }
+inline Lanes VNeq(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_NEQ_UQ)); }
+inline Lanes VAnd(Lanes a, Lanes b) { return _mm512_and_ps(a, b); }
+inline Lanes VOr(Lanes a, Lanes b) { return _mm512_or_ps(a, b); }
+inline Lanes VAndNot(Lanes a, Lanes b) { return _mm512_andnot_ps(a, b); }
+inline Lanes VLoad(const float* p) { return _mm512_load_ps(p); }
+inline Lanes VLoadU(const float* p) { return _mm512_loadu_ps(p); }
+inline void VStore(float* p, Lanes a) { _mm512_store_ps(p, a); }
+inline int Bits(Lanes m) { return int(_mm512_movepi32_mask(_mm512_castps_si512(m))); }
+inline Lanes MaskOf(int bits) { return FromMask(__mmask16(bits)); }
+#elif SHEER_LANES == 8
 constexpr int kLanes = 8;
 using Lanes = __m256;
 constexpr int kLaneAlign = 32;

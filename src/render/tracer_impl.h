@@ -101,7 +101,7 @@ struct ShadowWalks {
   }
 };
 
-constexpr int kShadowPacketRays = 8;
+constexpr int kShadowPacketRays = 16;
 
 struct ShadowPackets {
   KdTreeView tree;
