@@ -1,10 +1,27 @@
-// The packet walks of packet.h for one lane width: included once by packet.cpp (SHEER_LANES 4,
-// SSE2) and once by packet_avx2.cpp (SHEER_LANES 8, AVX2, under a target pragma), each time into
-// its own namespace (lanes4, lanes8), so the two widths never share a symbol. No include guard:
-// it is meant to be included once per unit, after packet.h and the intrinsics' headers.
+// The packet walks of packet.h for one lane width, SHEER_LANES: 4 (SSE2, included by packet.cpp),
+// 8 (AVX2, packet_avx2.cpp) or 16 (AVX-512 F and DQ, packet_avx512.cpp), each time into its own
+// namespace (lanes4, lanes8, lanes16), so the widths never share a symbol. The wider ones are
+// compiled for their instruction set by a target pragma around this file's code alone: the
+// headers included before it keep the default target, so no function a unit shares with others
+// needs more than the baseline, and packet.cpp calls them only where the CPU has it. No include
+// guard: it is meant to be included once per unit, after packet.h and the intrinsics' headers.
 //
 // Closest() and Transmittance() walk the rays rays[l] of the lanes l named by the bits of lanes;
 // false, with nothing written, where the packet cannot be walked together (packet.h).
+
+#if SHEER_LANES == 8 || SHEER_LANES == 16
+#if defined(__clang__) && SHEER_LANES == 8
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#elif defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f,avx512dq"))), apply_to = function)
+#elif SHEER_LANES == 8
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#else
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq")
+#endif
+#endif
 
 namespace sheer {
 #if SHEER_LANES == 16
@@ -515,3 +532,11 @@ bool Closest(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const
 
 }  // namespace lanes
 }  // namespace sheer
+
+#if SHEER_LANES == 8 || SHEER_LANES == 16
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+#endif
