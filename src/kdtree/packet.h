@@ -5,8 +5,9 @@
 // ray's leaves in the order and with the intervals its own walk (TraverseLeaves) gives, and tests
 // each leaf's triangles for all its lanes at once with the same float operations as the
 // watertight test: the answers are IntersectClosest's and Transmittance's, bit for bit
-// (docs/kdtree.md, "Traversal"). The walks are compiled for two widths (packet_lanes.h): eight
-// lanes where the CPU has AVX2, four (SSE2) otherwise, chosen at run time.
+// (docs/kdtree.md, "Traversal"). The walks are compiled for three widths (packet_lanes.h): sixteen
+// lanes where the CPU has AVX-512, eight where it has AVX2, four (SSE2) otherwise, chosen at run
+// time.
 #pragma once
 
 #include "kdtree/traverse.h"
@@ -21,12 +22,13 @@ constexpr int kPacketRays = 16;
 int PacketWidth();
 
 // The closest hits with t in (0, inf) of the rays rays[l] of the lanes l named by the bits of
-// lanes (l < kPacketRays), which share their origin, walked width lanes at a time (8 only where
-// PacketWidth() is 8; else 4). Returns the lanes answered, hits[l] written for those; the caller
-// traces the others one by one. A group of width lanes goes unanswered where it cannot be walked
-// together: its origins differ, a direction is zero or not finite, its rays' watertight axis
-// permutations differ, or the origin lies on a split plane the walk meets (there the children's
-// order depends on the direction); and a group of one ray (it walks faster alone).
+// lanes (l < kPacketRays), which share their origin, walked width lanes at a time (4, 8 or 16;
+// a width beyond PacketWidth() is halved until this CPU walks it). Returns the lanes answered,
+// hits[l] written for those; the caller traces the others one by one. A group of width lanes
+// goes unanswered where it cannot be walked together: its origins differ, a direction is zero
+// or not finite, its rays' watertight axis permutations differ, or the origin lies on a split
+// plane the walk meets (there the children's order depends on the direction); and so does a
+// group of one ray (it walks faster alone).
 int IntersectClosestPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, int lanes,
                            int width, Hit* hits);
 
