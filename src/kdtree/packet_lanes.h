@@ -32,8 +32,8 @@ namespace lanes8 {
 namespace lanes4 {
 #endif
 
-// The lanes: one AVX register of eight floats, or one SSE register of four. Comparisons are
-// ordered (false with a NaN) but for VNeq, as SSE's.
+// The lanes: one AVX-512 register of sixteen floats, one AVX register of eight, or one SSE
+// register of four. Comparisons are ordered (false with a NaN) but for VNeq, as SSE's.
 #if SHEER_LANES == 16
 constexpr int kLanes = 16;
 using Lanes = __m512;

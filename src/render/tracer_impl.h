@@ -88,7 +88,7 @@ struct ShadowCache {
 
 // The transmittance of a light's shadow rays from up to G neighbouring hits (the lanes named
 // by the bits of lanes): tr[l] = Transmittance(rays[l], tmax[l], surfaces[l]), one shadow cache
-// (occluder, or null) for all, one walk per ray. On the CPU the rays of eight hits, which all
+// (occluder, or null) for all, one walk per ray. On the CPU the rays of sixteen hits, which all
 // start at the light, walk together in packets instead (ShadowPackets, trace_packets.cpp).
 template <int G>
 struct ShadowWalks {
@@ -265,7 +265,7 @@ inline RayScatter MakeRayScatter(uint32_t n) {
   return s;
 }
 
-// Step 2 for rays that share their origin, on the CPU: packets of four neighbouring rays
+// Step 2 for rays that share their origin, on the CPU: packets of kPacketRays neighbouring rays
 // walked together (kdtree/packet.h), the same hits as one by one (trace_packets.cpp).
 void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit);
@@ -292,7 +292,7 @@ void TraceLevel(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, ui
   });
 }
 
-// TraceDistances on the CPU: runs of four rays from one origin (the camera rays of a captured
+// TraceDistances on the CPU: runs of kPacketRays rays from one origin (the camera rays of a captured
 // frame) in packets, as the tracer walks them (trace_packets.cpp).
 void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t);
