@@ -40,17 +40,41 @@ int PacketWidth() {
 
 namespace {
 
-// Walks the lanes in groups of width lanes (halved until this CPU walks it) with walk(first,
-// group lanes, width); a group of one lane is left to the caller. Returns the lanes answered.
+// One width's walks (packet_lanes.h).
+struct Walks {
+  int width;
+  bool (*closest)(const KdTreeView&, const PackedLeafTriangles&, const Ray*, int, Hit*);
+  bool (*transmittance)(const KdTreeView&, const PackedLeafTriangles&, const Ray*, const float*, int,
+                        const LaneSurface*, uint32_t*, Vec3*);
+};
+
+// The widest walks of at most width lanes this CPU runs; null where there are none.
+const Walks* WalksFor(int width) {
+  static const Walks kWalks[] = {
+#if defined(SHEER_PACKETS_AVX)
+    {16, lanes16::Closest, lanes16::Transmittance},
+    {8, lanes8::Closest, lanes8::Transmittance},
+#endif
+#if defined(__SSE2__)
+    {4, lanes4::Closest, lanes4::Transmittance},
+#endif
+    {0, nullptr, nullptr}
+  };
+  for (const Walks& w : kWalks)
+    if (w.width > 0 && w.width <= width && w.width <= PacketWidth()) return &w;
+  return nullptr;
+}
+
+// Walks the lanes in groups with walk(walks, first lane, group lanes), the widest walks of at most
+// width lanes; a group of one lane is left to the caller. Returns the lanes answered.
 template <class W>
 int InGroups(int lanes, int width, W walk) {
-  if (PacketWidth() == 0) return 0;
-  while (width > 4 && width > PacketWidth()) width /= 2;
-  if (width != 16 && width != 8) width = 4;
+  const Walks* walks = WalksFor(width);
+  if (!walks) return 0;
   int answered = 0;
-  for (int first = 0; first < kPacketRays; first += width) {
-    int group = lanes >> first & ((1 << width) - 1);
-    if ((group & (group - 1)) != 0 && walk(first, group, width)) answered |= group << first;
+  for (int first = 0; first < kPacketRays; first += walks->width) {
+    int group = lanes >> first & ((1 << walks->width) - 1);
+    if ((group & (group - 1)) != 0 && walk(*walks, first, group)) answered |= group << first;
   }
   return answered;
 }
@@ -59,37 +83,16 @@ int InGroups(int lanes, int width, W walk) {
 
 int IntersectClosestPacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays, int lanes,
                            int width, Hit* hits) {
-  return InGroups(lanes, width, [&](int first, int group, int w) {
-#if defined(SHEER_PACKETS_AVX)
-    if (w == 16) return lanes16::Closest(tree, leaf_tris, rays + first, group, hits + first);
-    if (w == 8) return lanes8::Closest(tree, leaf_tris, rays + first, group, hits + first);
-#endif
-#if defined(__SSE2__)
-    return lanes4::Closest(tree, leaf_tris, rays + first, group, hits + first);
-#else
-    return false;
-#endif
+  return InGroups(lanes, width, [&](const Walks& w, int first, int group) {
+    return w.closest(tree, leaf_tris, rays + first, group, hits + first);
   });
 }
 
 int TransmittancePacket(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Ray* rays,
                         const float* tmax, int lanes, int width, const LaneSurface* surfaces, uint32_t* occluder,
                         Vec3* tr) {
-  return InGroups(lanes, width, [&](int first, int group, int w) {
-#if defined(SHEER_PACKETS_AVX)
-    if (w == 16)
-      return lanes16::Transmittance(tree, leaf_tris, rays + first, tmax + first, group, surfaces + first, occluder,
-                                    tr + first);
-    if (w == 8)
-      return lanes8::Transmittance(tree, leaf_tris, rays + first, tmax + first, group, surfaces + first, occluder,
-                                   tr + first);
-#endif
-#if defined(__SSE2__)
-    return lanes4::Transmittance(tree, leaf_tris, rays + first, tmax + first, group, surfaces + first, occluder,
-                                 tr + first);
-#else
-    return false;
-#endif
+  return InGroups(lanes, width, [&](const Walks& w, int first, int group) {
+    return w.transmittance(tree, leaf_tris, rays + first, tmax + first, group, surfaces + first, occluder, tr + first);
   });
 }
 

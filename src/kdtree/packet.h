@@ -22,9 +22,9 @@ constexpr int kPacketRays = 16;
 int PacketWidth();
 
 // The closest hits with t in (0, inf) of the rays rays[l] of the lanes l named by the bits of
-// lanes (l < kPacketRays), which share their origin, walked width lanes at a time (4, 8 or 16;
-// a width beyond PacketWidth() is halved until this CPU walks it). Returns the lanes answered,
-// hits[l] written for those; the caller traces the others one by one. A group of width lanes
+// lanes (l < kPacketRays), which share their origin, walked at most width lanes at a time (4, 8
+// or 16: the widest of those this CPU walks). Returns the lanes answered, hits[l] written for
+// those; the caller traces the others one by one. A group of width lanes
 // goes unanswered where it cannot be walked together: its origins differ, a direction is zero
 // or not finite, its rays' watertight axis permutations differ, or the origin lies on a split
 // plane the walk meets (there the children's order depends on the direction); and so does a
