@@ -128,48 +128,85 @@ inline Lanes Select(Lanes mask, Lanes a, Lanes b) { return VOr(VAnd(mask, a), VA
 
 inline Lanes Or(Lanes a, Lanes b, Lanes c) { return VOr(VOr(a, b), c); }
 
-// The packet prepared for the watertight test: one axis permutation and origin for all lanes,
-// each lane's shear and direction, and each lane's own prepared ray for the scalar recheck.
+// The packet prepared for the watertight test: one axis permutation for all lanes, each lane's
+// origin, shear and direction, and each lane's own prepared ray for the scalar recheck. shared:
+// every lane starts at origin; otherwise every lane's direction has the signs up (a component
+// positive: its bit set) and none is zero.
 struct PacketRay {
   int kx = 0, ky = 1, kz = 2;
-  float ox = 0, oy = 0, oz = 0;
+  bool shared = true;
+  int up = 0;
   float origin[3] = {0, 0, 0};
+  Lanes org[3];      // each lane's origin by axis
+  Lanes ox, oy, oz;  // ... and in the permuted axes
   Lanes sx, sy, sz;
   Lanes dir[3];
-  WatertightRay lane[kLanes];
+  // Lane l's prepared ray, for the scalar tests
+  WatertightRay Lane(int l) const {
+    WatertightRay w;
+    w.kx = kx;
+    w.ky = ky;
+    w.kz = kz;
+    w.ox = ox[l];
+    w.oy = oy[l];
+    w.oz = oz[l];
+    w.sx = sx[l];
+    w.sy = sy[l];
+    w.sz = sz[l];
+    w.valid = true;
+    return w;
+  }
 };
 
+// The signs of a direction's components (bit a: component a positive), or -1 where one is 0 or
+// not a number.
+inline int Signs(const Vec3& d) {
+  if (!(d.x != 0 && d.y != 0 && d.z != 0)) return -1;
+  return int(d.x > 0) | int(d.y > 0) << 1 | int(d.z > 0) << 2;
+}
+
 // Prepares the rays of the lanes named by lanes (others take the first one's values); false where
-// their origins differ, a direction is zero or not finite, or their axis permutations differ.
-inline bool MakePacketRay(const Ray* rays, int lanes, PacketRay* ray) {
-  int first = __builtin_ctz(unsigned(lanes));
-  alignas(kLaneAlign) float sx[kLanes], sy[kLanes], sz[kLanes], d[3][kLanes];
+// a direction is zero or not finite, the axis permutations differ, or the origins differ and the
+// directions' signs do not agree (or an origin is not finite). Each lane's prepared ray is
+// MakeWatertightRay's: the same permutation (the largest axis and its sign) and the same divisions.
+SHEER_INLINE bool MakePacketRay(const Ray* rays, int lanes, PacketRay* ray) {
+  const Ray& r0 = rays[__builtin_ctz(unsigned(lanes))];
+  int kz = MaxAxis(Abs(r0.d));
+  bool down = r0.d[kz] < 0, shared = true;
+  alignas(kLaneAlign) float o[3][kLanes], d[3][kLanes];
   for (int l = 0; l < kLanes; ++l) {
-    const Ray& r = rays[lanes & (1 << l) ? l : first];
-    if (!(r.o == rays[first].o) || !IsFinite(r.d)) return false;
-    WatertightRay w = MakeWatertightRay(r);
-    if (!w.valid) return false;
-    if (l > 0 && (w.kx != ray->lane[0].kx || w.ky != ray->lane[0].ky || w.kz != ray->lane[0].kz)) return false;
-    ray->lane[l] = w;
-    sx[l] = w.sx;
-    sy[l] = w.sy;
-    sz[l] = w.sz;
-    for (int a = 0; a < 3; ++a) d[a][l] = r.d[a];
+    const Ray& r = lanes & (1 << l) ? rays[l] : r0;
+    if (!IsFinite(r.d)) return false;
+    Vec3 ad = Abs(r.d);
+    if (MaxAxis(ad) != kz || ad[kz] == 0 || (r.d[kz] < 0) != down) return false;
+    shared = shared && r.o == r0.o;
+    for (int a = 0; a < 3; ++a) {
+      o[a][l] = r.o[a];
+      d[a][l] = r.d[a];
+    }
   }
-  const WatertightRay& w = ray->lane[0];
+  int up = Signs(r0.d);
+  for (int l = 0; l < kLanes && !shared; ++l) {
+    const Ray& r = lanes & (1 << l) ? rays[l] : r0;
+    if (up < 0 || Signs(r.d) != up || !IsFinite(r.o)) return false;
+  }
+  WatertightRay w = MakeWatertightRay(r0);
   ray->kx = w.kx;
   ray->ky = w.ky;
   ray->kz = w.kz;
-  ray->ox = w.ox;
-  ray->oy = w.oy;
-  ray->oz = w.oz;
+  ray->shared = shared;
+  ray->up = up;
   for (int a = 0; a < 3; ++a) {
-    ray->origin[a] = rays[first].o[a];
+    ray->origin[a] = r0.o[a];
+    ray->org[a] = VLoad(o[a]);
     ray->dir[a] = VLoad(d[a]);
   }
-  ray->sx = VLoad(sx);
-  ray->sy = VLoad(sy);
-  ray->sz = VLoad(sz);
+  ray->ox = ray->org[w.kx];
+  ray->oy = ray->org[w.ky];
+  ray->oz = ray->org[w.kz];
+  ray->sx = VDiv(ray->dir[w.kx], ray->dir[w.kz]);
+  ray->sy = VDiv(ray->dir[w.ky], ray->dir[w.kz]);
+  ray->sz = VDiv(VSet1(1.0f), ray->dir[w.kz]);
   return true;
 }
 
@@ -185,15 +222,27 @@ SHEER_INLINE LaneCrossings CrossLanes(const PacketRay& ray, const LeafTriangle& 
   const float* a = tri.v;
   const float* b = tri.v + 3;
   const float* c = tri.v + 6;
-  // Vertices relative to the origin, permuted and sheared into each lane's ray space
-  float az = a[ray.kz] - ray.oz, bz = b[ray.kz] - ray.oz, cz = c[ray.kz] - ray.oz;
-  Lanes az4 = VSet1(az), bz4 = VSet1(bz), cz4 = VSet1(cz);
-  Lanes ax = VSub(VSet1(a[ray.kx] - ray.ox), VMul(ray.sx, az4));
-  Lanes ay = VSub(VSet1(a[ray.ky] - ray.oy), VMul(ray.sy, az4));
-  Lanes bx = VSub(VSet1(b[ray.kx] - ray.ox), VMul(ray.sx, bz4));
-  Lanes by = VSub(VSet1(b[ray.ky] - ray.oy), VMul(ray.sy, bz4));
-  Lanes cx = VSub(VSet1(c[ray.kx] - ray.ox), VMul(ray.sx, cz4));
-  Lanes cy = VSub(VSet1(c[ray.ky] - ray.oy), VMul(ray.sy, cz4));
+  // Vertices relative to each lane's origin (one subtraction for all lanes where they share it),
+  // permuted and sheared into each lane's ray space
+  Lanes az4, bz4, cz4, ax, ay, bx, by, cx, cy;
+  if (ray.shared) {
+    const float* o = ray.origin;
+    az4 = VSet1(a[ray.kz] - o[ray.kz]), bz4 = VSet1(b[ray.kz] - o[ray.kz]), cz4 = VSet1(c[ray.kz] - o[ray.kz]);
+    ax = VSet1(a[ray.kx] - o[ray.kx]), ay = VSet1(a[ray.ky] - o[ray.ky]);
+    bx = VSet1(b[ray.kx] - o[ray.kx]), by = VSet1(b[ray.ky] - o[ray.ky]);
+    cx = VSet1(c[ray.kx] - o[ray.kx]), cy = VSet1(c[ray.ky] - o[ray.ky]);
+  } else {
+    az4 = VSub(VSet1(a[ray.kz]), ray.oz), bz4 = VSub(VSet1(b[ray.kz]), ray.oz), cz4 = VSub(VSet1(c[ray.kz]), ray.oz);
+    ax = VSub(VSet1(a[ray.kx]), ray.ox), ay = VSub(VSet1(a[ray.ky]), ray.oy);
+    bx = VSub(VSet1(b[ray.kx]), ray.ox), by = VSub(VSet1(b[ray.ky]), ray.oy);
+    cx = VSub(VSet1(c[ray.kx]), ray.ox), cy = VSub(VSet1(c[ray.ky]), ray.oy);
+  }
+  ax = VSub(ax, VMul(ray.sx, az4));
+  ay = VSub(ay, VMul(ray.sy, az4));
+  bx = VSub(bx, VMul(ray.sx, bz4));
+  by = VSub(by, VMul(ray.sy, bz4));
+  cx = VSub(cx, VMul(ray.sx, cz4));
+  cy = VSub(cy, VMul(ray.sy, cz4));
   // Scaled barycentric coordinates: mixed signs miss
   Lanes u = VSub(VMul(cx, by), VMul(cy, bx));
   Lanes v = VSub(VMul(ax, cy), VMul(ay, cx));
@@ -216,12 +265,18 @@ SHEER_INLINE LaneCrossings CrossLanes(const PacketRay& ray, const LeafTriangle& 
   return x;
 }
 
-// TraverseLeaves with lanes: the same node steps per lane, the children in the shared order, a
+template <class Leaf>
+SHEER_INLINE bool Walk(const KdTreeView& tree, const PacketRay& ray, int lanes, Lanes t0, Lanes t1, Leaf& leaf);
+
+// TraverseLeaves with lanes: the same node steps per lane, the children in the packet's order, a
 // lane's far child pushed with its own interval. leaf(node, lanes, t0, t1) tests a leaf for its
 // lanes and returns each lane's cutoff (TraverseLeaves' leaf value); a lane leaves the walk
-// where its walk would stop (an entry that starts beyond its cutoff). False where the origin
-// lies on a split plane.
-template <class Leaf>
+// where its walk would stop (an entry that starts beyond its cutoff). From one origin
+// (ray.shared) the children's order is the origin's side first; false where the origin lies on a
+// split plane. Otherwise every lane crosses a plane the same way, toward the side its direction
+// points to: the packet takes the child behind the plane first, and a lane whose origin lies
+// beyond the plane only the other one (TraverseLeaves' near child, as t_split <= 0 there).
+template <bool kShared, class Leaf>
 SHEER_INLINE bool WalkPacket(const KdTreeView& tree, const PacketRay& ray, int lanes, Lanes t0, Lanes t1, Leaf& leaf) {
   struct Entry {
     uint32_t node;
@@ -237,18 +292,33 @@ SHEER_INLINE bool WalkPacket(const KdTreeView& tree, const PacketRay& ray, int l
     KdNode n = tree.nodes[node];
     if (!n.IsLeaf()) {
       int a = n.Axis();
-      float split = n.Split(), o = ray.origin[a];
-      if (o == split) return false;  // the order of the children would depend on the direction
+      float split = n.Split();
       uint32_t left = node + 1, right = n.RightChild();
-      uint32_t near_child = o < split ? left : right, far_child = o < split ? right : left;
+      uint32_t near_child, far_child;
+      int near_side;  // the lanes whose origin lies on near_child's side
+      Lanes t_split;
+      if constexpr (kShared) {
+        float o = ray.origin[a];
+        if (o == split) return false;  // the order of the children would depend on the direction
+        near_child = o < split ? left : right;
+        far_child = o < split ? right : left;
+        near_side = lanes;
+        t_split = VDiv(VSet1(split - o), ray.dir[a]);
+      } else {
+        bool up = ray.up >> a & 1;
+        near_child = up ? left : right;
+        far_child = up ? right : left;
+        Lanes o = ray.org[a], s = VSet1(split);
+        near_side = lanes & Bits(up ? VLt(o, s) : VLt(s, o));
+        t_split = VDiv(VSub(s, o), ray.dir[a]);
+      }
       // TraverseLeaves' cases per lane: the near child only (a direction parallel to the plane
       // too), the far child only, or both, the far child from the crossing on
       Lanes d = ray.dir[a];
-      Lanes t_split = VDiv(VSet1(split - o), d);
       Lanes near_only = VOr(VLe(t_split, zero), VGt(t_split, VMul(t1, wider)));
       Lanes far_only = VAndNot(near_only, VLt(t_split, VMul(t0, narrower)));
-      int far_lanes = lanes & Bits(far_only);
-      int both = lanes & ~Bits(Or(near_only, far_only, VEq(d, zero)));
+      int far_lanes = (near_side & Bits(far_only)) | (lanes & ~near_side);
+      int both = near_side & ~Bits(Or(near_only, far_only, VEq(d, zero)));
       int near_lanes = lanes & ~far_lanes;
       if (near_lanes == 0 || (far_lanes | both) == 0) {  // one child for every lane, intervals as they are
         node = near_lanes == 0 ? far_child : near_child;
@@ -280,6 +350,13 @@ SHEER_INLINE bool WalkPacket(const KdTreeView& tree, const PacketRay& ray, int l
       }
     }
   }
+}
+
+// The packet's walk: from one origin, or from many.
+template <class Leaf>
+SHEER_INLINE bool Walk(const KdTreeView& tree, const PacketRay& ray, int lanes, Lanes t0, Lanes t1, Leaf& leaf) {
+  return ray.shared ? WalkPacket<true>(tree, ray, lanes, t0, t1, leaf)
+                    : WalkPacket<false>(tree, ray, lanes, t0, t1, leaf);
 }
 
 // The lanes that tested a triangle lately, a packet's Mailbox: per slot a triangle and the bits
@@ -358,7 +435,7 @@ struct TransmittanceLanes {
       for (int rest = inside; rest != 0; rest &= rest - 1) {
         int l = __builtin_ctz(unsigned(rest));
         if (x.on_edge >> l & 1) {
-          if (!LineCrossesTriangle(ray.lane[l], tri, &t[l], &b1[l], &b2[l]) || !(t[l] > last_t[l])) {
+          if (!LineCrossesTriangle(ray.Lane(l), tri, &t[l], &b1[l], &b2[l]) || !(t[l] > last_t[l])) {
             missing |= 1 << l;
             continue;
           }
@@ -389,13 +466,14 @@ struct TransmittanceLanes {
         continue;
       }
       // Many crossings in one leaf: take them nearest first, one pass each
+      WatertightRay lane = ray.Lane(l);
       for (;;) {
         Hit hit;
         hit.t = leaf_end[l];
         uint32_t ref = kNoTriangle;
         for (uint32_t k = first; k < last; ++k) {
           const LeafTriangle& tri = leaf_tris[k];
-          if (IntersectTriangle(ray.lane[l], tri, last_t[l], &hit)) {
+          if (IntersectTriangle(lane, tri, last_t[l], &hit)) {
             hit.tri = tri.tri;
             ref = k;
           }
@@ -424,7 +502,7 @@ bool Transmittance(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris,
     if (!(lanes >> l & 1)) continue;
     leaf.tr[l] = Vec3(1.0f);
     if (occluder && *occluder != kNoTriangle &&
-        CrossesOpaque(ray.lane[l], leaf_tris[*occluder], tmax[l], surfaces[l])) {
+        CrossesOpaque(ray.Lane(l), leaf_tris[*occluder], tmax[l], surfaces[l])) {
       leaf.tr[l] = Vec3(0.0f);
       continue;
     }
@@ -434,7 +512,7 @@ bool Transmittance(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris,
   }
   leaf.lit = walk;
   leaf.cutoff = VLoadU(tmax);
-  if (walk != 0 && !WalkPacket(tree, ray, walk, VLoad(t0), VLoad(t1), leaf)) return false;
+  if (walk != 0 && !Walk(tree, ray, walk, VLoad(t0), VLoad(t1), leaf)) return false;
   for (int l = 0; l < kLanes; ++l) {
     if (!(lanes >> l & 1)) continue;
     Vec3 v = leaf.tr[l];
@@ -470,7 +548,7 @@ SHEER_INLINE void TestTriangle(const PacketRay& ray, const LeafTriangle& tri, in
     for (int l = 0; l < kLanes; ++l) {
       if (!(x.on_edge & (1 << l))) continue;
       Hit h{t[l], u1[l], v1[l], id[l]};
-      if (IntersectTriangle(ray.lane[l], tri, 0.0f, &h)) h.tri = tri.tri;
+      if (IntersectTriangle(ray.Lane(l), tri, 0.0f, &h)) h.tri = tri.tri;
       t[l] = h.t;
       u1[l] = h.u;
       v1[l] = h.v;
@@ -518,7 +596,7 @@ bool Closest(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const
   }
   PacketHits h{VSet1(kInfinity), VZero(), VZero(), VSplatBits(int32_t(kNoTriangle))};
   ClosestLanes leaf{leaf_tris, ray, &h, {}};
-  if (walk != 0 && !WalkPacket(tree, ray, walk, VLoad(t0), VLoad(t1), leaf)) return false;
+  if (walk != 0 && !Walk(tree, ray, walk, VLoad(t0), VLoad(t1), leaf)) return false;
   alignas(kLaneAlign) float t[kLanes], u[kLanes], v[kLanes];
   alignas(kLaneAlign) uint32_t id[kLanes];
   VStore(t, h.t);

@@ -1,5 +1,5 @@
-// The CPU's closest-hit and shadow queries in packets of neighbouring rays from one origin
-// (kdtree/packet.h).
+// The CPU's closest-hit and shadow queries in packets of neighbouring rays (kdtree/packet.h): from
+// one origin (the camera rays, the shadow rays from a light) or from many (the spawned rays).
 #include "kdtree/packet.h"
 #include "render/tracer_impl.h"
 
@@ -18,6 +18,33 @@ void ClosestHits(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, c
   int answered = IntersectClosestPacket(tree, leaf_tris, rays, unbounded, PacketWidth(), hits);
   for (int l = 0; l < count; ++l)
     if (!(answered >> l & 1)) IntersectClosest(tree, leaf_tris, rays[l], 0.0f, tmax ? tmax[l] : kInfinity, &hits[l]);
+}
+
+// The rays of a window of neighbouring rays a packet walk takes together: up to kSpawnWindow.
+constexpr uint32_t kSpawnWindow = 256;
+
+// The rays r[0, count) (count <= kSpawnWindow) sorted stably by the signs of their directions'
+// components and their largest axis, so a packet's rays cross every plane the same way and share
+// the watertight test's axis permutation, then handed on in runs of up to kPacketRays of one kind:
+// packet(rays, n) with n of the sorted indices.
+template <class F>
+void InSignPackets(const Vec3* direction, const uint32_t* r, uint32_t count, F packet) {
+  constexpr uint32_t kKinds = 9 * 3;  // signs (8: a component is 0) by largest axis
+  uint8_t kind[kSpawnWindow];
+  uint32_t start[kKinds + 1] = {};
+  for (uint32_t j = 0; j < count; ++j) {
+    Vec3 d = direction[r[j]];
+    int signs = d.x != 0 && d.y != 0 && d.z != 0 ? int(d.x > 0) | int(d.y > 0) << 1 | int(d.z > 0) << 2 : 8;
+    kind[j] = uint8_t(signs * 3 + MaxAxis(Abs(d)));
+    start[kind[j] + 1]++;
+  }
+  for (uint32_t k = 0; k < kKinds; ++k) start[k + 1] += start[k];
+  uint32_t sorted[kSpawnWindow];
+  for (uint32_t j = 0; j < count; ++j) sorted[start[kind[j]]++] = r[j];
+  // start[k] is now the end of kind k's run
+  for (uint32_t k = 0, first = 0; k < kKinds; first = start[k++])
+    for (uint32_t p = first; p < start[k]; p += kPacketRays)
+      packet(sorted + p, int(std::min<uint32_t>(kPacketRays, start[k] - p)));
 }
 
 }  // namespace
@@ -55,16 +82,56 @@ void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles&
   });
 }
 
+void TraceSpawnedPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
+                         const Vec3* origin, const Vec3* direction, Hit* hit) {
+  static_assert(kScatterBlock % kSpawnWindow == 0, "a window stays within one block of neighbouring rays");
+  RayScatter scatter = MakeRayScatter(end - begin);
+  ParallelFor<CpuBackend>("tracer.trace_spawned", scatter.Size() / kSpawnWindow, [=](int64_t i) {
+    uint32_t r[kSpawnWindow];
+    uint32_t count = 0;
+    for (; count < kSpawnWindow; ++count) {
+      uint32_t k = scatter(i * kSpawnWindow + count);
+      if (k == scatter.n) break;
+      r[count] = begin + k;
+    }
+    InSignPackets(direction, r, count, [&](const uint32_t* packet, int n) {
+      Ray rays[kPacketRays];
+      for (int l = 0; l < n; ++l) rays[l] = Ray{origin[packet[l]], direction[packet[l]]};
+      Hit hits[kPacketRays];
+      ClosestHits(tree, leaf_tris, rays, nullptr, n, hits);
+      for (int l = 0; l < n; ++l) hit[packet[l]] = hits[l];
+    });
+  });
+}
+
 void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t) {
-  ParallelFor<CpuBackend>("tracer.trace_batch", (int64_t(count) + kPacketRays - 1) / kPacketRays, [=](int64_t i) {
-    uint32_t first = uint32_t(i) * kPacketRays;
-    int n = int(std::min<uint32_t>(kPacketRays, count - first));
-    Ray rays[kPacketRays];
-    for (int l = 0; l < n; ++l) rays[l] = Ray{origin[first + l], direction[first + l]};
-    Hit hits[kPacketRays];
-    ClosestHits(tree, leaf_tris, rays, tmax + first, n, hits);
-    for (int l = 0; l < n; ++l) t[first + l] = hits[l].tri != kNoTriangle ? hits[l].t : kInfinity;
+  // Windows of neighbouring rays as the tracer walks them: those from one origin (a level of camera
+  // rays) in their order, the others as TraceSpawnedPackets sorts them
+  ParallelFor<CpuBackend>("tracer.trace_batch", (int64_t(count) + kSpawnWindow - 1) / kSpawnWindow, [=](int64_t i) {
+    uint32_t first = uint32_t(i) * kSpawnWindow, n = std::min<uint32_t>(kSpawnWindow, count - first);
+    uint32_t r[kSpawnWindow];
+    bool shared = true;
+    for (uint32_t j = 0; j < n; ++j) {
+      r[j] = first + j;
+      shared = shared && origin[first + j] == origin[first];
+    }
+    auto walk = [&](const uint32_t* packet, int lanes) {
+      Ray rays[kPacketRays];
+      float bound[kPacketRays];
+      for (int l = 0; l < lanes; ++l) {
+        rays[l] = Ray{origin[packet[l]], direction[packet[l]]};
+        bound[l] = tmax[packet[l]];
+      }
+      Hit hits[kPacketRays];
+      ClosestHits(tree, leaf_tris, rays, bound, lanes, hits);
+      for (int l = 0; l < lanes; ++l) t[packet[l]] = hits[l].tri != kNoTriangle ? hits[l].t : kInfinity;
+    };
+    if (shared) {
+      for (uint32_t j = 0; j < n; j += kPacketRays) walk(r + j, int(std::min<uint32_t>(kPacketRays, n - j)));
+    } else {
+      InSignPackets(direction, r, n, walk);
+    }
   });
 }
 

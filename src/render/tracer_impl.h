@@ -270,16 +270,23 @@ inline RayScatter MakeRayScatter(uint32_t n) {
 void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit);
 
-// Step 2: the closest hit of every ray of a level. The camera rays (shared_origin) go in packets
-// on the CPU; on CUDA each thread walks one ray.
+// Step 2 for the spawned rays (many origins), on the CPU: neighbouring rays whose directions share
+// their signs in packets (kdtree/packet.h), the same hits as one by one (trace_packets.cpp).
+void TraceSpawnedPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
+                         const Vec3* origin, const Vec3* direction, Hit* hit);
+
+// Step 2: the closest hit of every ray of a level, in packets on the CPU (the camera rays,
+// shared_origin, from the eye; the spawned rays from many origins); on CUDA each thread walks one
+// ray.
 template <class B>
 void TraceLevel(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin, uint32_t end,
                 const Vec3* origin, const Vec3* direction, Hit* hit, bool shared_origin) {
   if constexpr (B::kKind == BackendKind::kCpu) {
-    if (shared_origin) {
+    if (shared_origin)
       TraceSharedOriginPackets(tree, leaf_tris, begin, end, origin, direction, hit);
-      return;
-    }
+    else
+      TraceSpawnedPackets(tree, leaf_tris, begin, end, origin, direction, hit);
+    return;
   }
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<B>("tracer.trace", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
@@ -292,8 +299,8 @@ void TraceLevel(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, ui
   });
 }
 
-// TraceDistances on the CPU: runs of kPacketRays rays from one origin (the camera rays of a captured
-// frame) in packets, as the tracer walks them (trace_packets.cpp).
+// TraceDistances on the CPU: a captured frame's rays in packets of neighbours, as the tracer walks
+// them (trace_packets.cpp).
 void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t count,
                              const Vec3* origin, const Vec3* direction, const float* tmax, float* t);
 

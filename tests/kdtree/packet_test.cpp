@@ -1,6 +1,7 @@
-// Packets of rays from one origin (kdtree/packet.h): the hits and the shadow-ray transmittance of
-// the walk together are those of the rays one by one, bit for bit, at four lanes and (where the
-// CPU has AVX2 or AVX-512) at eight and sixteen, and the packets the walk cannot take are refused.
+// Packets of rays (kdtree/packet.h), from one origin or from many: the hits and the shadow-ray
+// transmittance of the walk together are those of the rays one by one, bit for bit, at four lanes
+// and (where the CPU has AVX2 or AVX-512) at eight and sixteen, and the packets the walk cannot
+// take are refused.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -46,10 +47,18 @@ struct PacketCheck {
   std::string first;
 };
 
+// A point in [-1, 1]^3 for pixel (x, y) and lane l, scattered.
+Vec3 Jitter(int x, int y, int l) {
+  auto f = [](uint32_t h) { return float(h % 2001u) / 1000.0f - 1.0f; };
+  uint32_t h = uint32_t(x) * 73856093u ^ uint32_t(y) * 19349663u ^ uint32_t(l) * 83492791u;
+  return Vec3(f(h), f(h * 2654435761u), f(h * 2246822519u));
+}
+
 // A pinhole image of size x size pixels from eye toward target, in packets of kPacketRays
 // neighbouring pixels of a row walked width lanes at a time, each answered lane's hit against
-// IntersectClosest's.
-PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int size, int width) {
+// IntersectClosest's. Where spread > 0 each ray starts at its own point within spread of the eye
+// (a packet of rays from many origins, as a level of reflection and transmission rays).
+PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int size, int width, float spread = 0) {
   PacketCheck c;
   Vec3 forward = Normalize(target - eye);
   Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
@@ -59,7 +68,7 @@ PacketCheck CheckCameraPackets(const PacketScene& s, Vec3 eye, Vec3 target, int 
       Ray rays[kPacketRays];
       for (int l = 0; l < kPacketRays; ++l) {
         float sx = 2 * (float(x + l) + 0.5f) / float(size) - 1, sy = 1 - 2 * (float(y) + 0.5f) / float(size);
-        rays[l] = Ray{eye, Normalize(forward + right * (0.7f * sx) + up * (0.7f * sy))};
+        rays[l] = Ray{eye + Jitter(x, y, l) * spread, Normalize(forward + right * (0.7f * sx) + up * (0.7f * sy))};
       }
       Hit packet[kPacketRays];
       int answered = IntersectClosestPacket(s.tree.View(), s.Leaves(), rays, (1 << kPacketRays) - 1, width, packet);
@@ -145,8 +154,10 @@ struct ShadowCheck {
 // Shadow rays from light to size x size points of a pinhole grid toward target, kPacketRays
 // neighbours a packet walked width lanes at a time (each lane with its own surface and tmax, some
 // lanes left out), each answered lane's transmittance against Transmittance's, one shadow cache
-// for the packets as the tracer keeps it.
-ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, float reach, int size, int width) {
+// for the packets as the tracer keeps it. Where spread > 0 each ray starts at its own point
+// within spread of the light.
+ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, float reach, int size, int width,
+                               float spread = 0) {
   ShadowCheck c;
   Vec3 forward = Normalize(target - light);
   Vec3 right = Normalize(Cross(forward, std::fabs(forward.y) > 0.99f ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
@@ -160,7 +171,7 @@ ShadowCheck CheckShadowPackets(const PacketScene& s, Vec3 light, Vec3 target, fl
       LaneSurface lane_surfaces[kPacketRays];
       for (int l = 0; l < kPacketRays; ++l) {
         float sx = 2 * (float(x + l) + 0.5f) / float(size) - 1, sy = 1 - 2 * (float(y) + 0.5f) / float(size);
-        rays[l] = Ray{light, Normalize(forward + right * (0.6f * sx) + up * (0.6f * sy))};
+        rays[l] = Ray{light + Jitter(x, y, l) * spread, Normalize(forward + right * (0.6f * sx) + up * (0.6f * sy))};
         tmax[l] = reach * (0.2f + 0.8f * float((x + 3 * y + 5 * l) % 11) / 10);
         surfaces[l].scale = 1.0f - 0.05f * float(l);
         lane_surfaces[l] = {[](const void* f, const Hit& h) { return (*static_cast<const TestSurface*>(f))(h); },
@@ -203,6 +214,25 @@ TEST(Packet, TransmittanceIsTheSingleRaysBitForBit) {
   });
 }
 
+// Packets of rays from many origins (each within a fifth of the scene's size of the view's
+// origin, some of them inside objects) whose directions share their signs: the same hits and
+// transmittance as one by one, bit for bit, at every width; a packet whose directions' signs
+// differ is refused.
+TEST(Packet, RaysFromManyOriginsAreTheSingleRaysBitForBit) {
+  ASSERT_GT(PacketWidth(), 0) << "no packet walk on this target";
+  ForEachView([](const std::string& name, const PacketScene& s, Vec3 eye, Vec3 target, float size, int width) {
+    PacketCheck c = CheckCameraPackets(s, eye, target, 64, width, 0.2f * size);
+    EXPECT_EQ(c.mismatches, 0) << name << ", width " << width << ": " << c.first;
+    EXPECT_GT(c.walked, c.lanes / 4) << name << ", width " << width << ": packets refused";
+    EXPECT_GT(c.hits, 0) << name;
+    ShadowCheck t = CheckShadowPackets(s, eye, target, 2.5f * size, 64, width, 0.2f * size);
+    EXPECT_EQ(t.mismatches, 0) << name << ", width " << width << ": " << t.first;
+    EXPECT_GT(t.walked, t.lanes / 4) << name << ", width " << width << ": packets refused";
+    EXPECT_GT(t.blocked, 0) << name;
+    EXPECT_GT(t.partial, 0) << name;
+  });
+}
+
 // The eye on the root's split plane: the children's order would depend on each ray's direction,
 // so the walk refuses the packet at every width (the caller traces its rays one by one).
 TEST(Packet, EyeOnASplitPlaneIsRefused) {
@@ -222,14 +252,16 @@ TEST(Packet, EyeOnASplitPlaneIsRefused) {
         << "width " << width;
 }
 
-// Rays that do not share their origin, a zero direction, and a packet of one ray are refused:
-// the group of lanes holding them goes unanswered, the other groups not.
-TEST(Packet, DifferentOriginsZeroDirectionsAndLoneRaysAreRefused) {
+// Rays that do not share their origin and whose directions' signs differ (a component 0 or of the
+// other sign), a zero direction, and a packet of one ray are refused: the group of lanes holding
+// them goes unanswered, the other groups not. From many origins with the same signs they are not.
+TEST(Packet, DifferentOriginsAndSignsZeroDirectionsAndLoneRaysAreRefused) {
   Triangles t;
   AddGrid(&t, Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0), 8, 8);
   PacketScene s(t);
   Ray rays[kPacketRays];
-  for (int l = 0; l < kPacketRays; ++l) rays[l] = Ray{Vec3(0.01f, 0.02f, 3), Normalize(Vec3(0.015f * float(l), 0, -1))};
+  for (int l = 0; l < kPacketRays; ++l)
+    rays[l] = Ray{Vec3(0.01f, 0.02f, 3), Normalize(Vec3(0.015f * float(l + 1), 0.01f, -1))};
   const int all = (1 << kPacketRays) - 1;
   for (int width : Widths()) {
     Hit hits[kPacketRays];
@@ -239,6 +271,11 @@ TEST(Packet, DifferentOriginsZeroDirectionsAndLoneRaysAreRefused) {
     Ray moved[kPacketRays];
     std::copy(rays, rays + kPacketRays, moved);
     moved[2].o.x += 1e-3f;
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, all, width, hits), all);
+    moved[1].d.x = -moved[1].d.x;
+    EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, all, width, hits), other_group);
+    moved[1].d = rays[1].d;
+    moved[1].d.y = 0;
     EXPECT_EQ(IntersectClosestPacket(s.tree.View(), s.Leaves(), moved, all, width, hits), other_group);
     std::copy(rays, rays + kPacketRays, moved);
     moved[3].d = Vec3(0.0f);
