@@ -403,7 +403,7 @@ struct TransmittanceLanes {
     return !(tr[l].x == 0 && tr[l].y == 0 && tr[l].z == 0);
   }
 
-  Lanes operator()(KdNode n, int lanes, Lanes, Lanes t1) {
+  SHEER_INLINE Lanes operator()(KdNode n, int lanes, Lanes, Lanes t1) {
     lanes &= lit;
     uint32_t first = n.TriangleOffset(), last = first + n.TriangleCount();
     if (first == last || lanes == 0) return cutoff;
