@@ -60,12 +60,14 @@ SHEER_CPU_GPU inline Vec3 Sky(const ShadingScene& scene, Vec3 d) {
 }
 
 // What a shadow ray keeps crossing one surface: the material's transmittance along the ray,
-// seen in the shading frame; nothing to compute for an opaque one.
+// seen in the shading frame; nothing to compute for an opaque one. Small (the triangles by
+// pointer): each shadow ray of a group gets one.
 struct ShadowSurfaces {
-  TriangleView tris;
+  const TriangleView* triangles;
   const Material* materials;
   Vec3 dir;
   SHEER_CPU_GPU Vec3 operator()(const Hit& hit) const {
+    const TriangleView& tris = *triangles;
     const Material& m = materials[tris.material[hit.tri]];
     if (!Transmits(m)) return Vec3(0.0f);
     Frame frame = Frame::FromZ(ShadingNormal(tris, hit, GeometricNormal(tris, hit.tri)));
@@ -153,7 +155,7 @@ SHEER_CPU_GPU void ShadeGroup(const ShadingScene& scene, const TriangleView& tri
       Vec3 o = OffsetRayOrigin(sp[g].p, sp[g].ng, wi_world);
       rays[g] = Ray{light.position, -wi_world};
       tmax[g] = Length(light.position - o);
-      surfaces[g] = ShadowSurfaces{tris, scene.materials, wi_world};
+      surfaces[g] = ShadowSurfaces{&tris, scene.materials, wi_world};
       unshadowed[g] = f * fabsf(wi.z) * light.intensity;
       lanes |= 1 << g;
     }
