@@ -1,8 +1,10 @@
 #include "app/embree_peer.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "base/error.h"
+#include "base/parallel.h"
 
 #if SHEER_HAS_EMBREE
 #include <embree3/rtcore.h>
@@ -13,6 +15,14 @@ namespace sheer {
 namespace {
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// f(i) for i in [0, n) on the CPU team, in chunks of `chunk` items handed out as threads come free.
+template <class F>
+void InChunks(int64_t n, int64_t chunk, F f) {
+  ParallelFor<CpuBackend>("peer.trace", (n + chunk - 1) / chunk, [&](int64_t c) {
+    for (int64_t i = c * chunk, end = std::min(n, i + chunk); i < end; ++i) f(i);
+  });
 }
 }  // namespace
 
@@ -45,8 +55,7 @@ double EmbreePeer::Build(const std::vector<Vec3>& p0, const std::vector<Vec3>& p
       rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
   auto* indices = static_cast<unsigned*>(
       rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
-#pragma omp parallel for
-  for (int64_t i = 0; i < int64_t(n); ++i) {
+  ParallelFor<CpuBackend>("peer.vertices", int64_t(n), [&](int64_t i) {
     const Vec3* corners[3] = {&p0[i], &p1[i], &p2[i]};
     for (int k = 0; k < 3; ++k) {
       vertices[9 * i + 3 * k + 0] = corners[k]->x;
@@ -54,7 +63,7 @@ double EmbreePeer::Build(const std::vector<Vec3>& p0, const std::vector<Vec3>& p
       vertices[9 * i + 3 * k + 2] = corners[k]->z;
       indices[3 * i + k] = unsigned(3 * i + k);
     }
-  }
+  });
   rtcCommitGeometry(geometry);
   rtcAttachGeometry(state_->scene, geometry);
   rtcReleaseGeometry(geometry);
@@ -67,8 +76,8 @@ double EmbreePeer::TraceSingle(const RayBatch& rays, HitDistances* t) {
   RTCScene scene = state_->scene;
   float* out = t->data();
   auto start = std::chrono::steady_clock::now();
-#pragma omp parallel for schedule(dynamic, 1024)
-  for (int64_t i = 0; i < int64_t(rays.size()); ++i) {
+  const int64_t count = int64_t(rays.size());
+  InChunks(count, 1024, [&](int64_t i) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
@@ -86,7 +95,7 @@ double EmbreePeer::TraceSingle(const RayBatch& rays, HitDistances* t) {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene, &context, &rh);
     out[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? kInfinity : rh.ray.tfar;
-  }
+  });
   return MillisecondsSince(start);
 }
 
@@ -96,8 +105,7 @@ double EmbreePeer::TracePackets(const RayBatch& rays, HitDistances* t) {
   float* out = t->data();
   const int64_t packets = int64_t((rays.size() + 7) / 8);
   auto start = std::chrono::steady_clock::now();
-#pragma omp parallel for schedule(dynamic, 128)
-  for (int64_t p = 0; p < packets; ++p) {
+  InChunks(packets, 128, [&](int64_t p) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -125,7 +133,7 @@ double EmbreePeer::TracePackets(const RayBatch& rays, HitDistances* t) {
       size_t i = size_t(p) * 8 + size_t(k);
       if (valid[k]) out[i] = rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? kInfinity : rh.ray.tfar[k];
     }
-  }
+  });
   return MillisecondsSince(start);
 }
 

@@ -1,12 +1,13 @@
-// The one parallel seam. Every data-parallel step is a Thrust algorithm or a ParallelFor on a
-// backend's execution policy. Kernels are templates over the backend: CPU units instantiate
-// them with CpuBackend (Thrust's OpenMP system, all cores), the thin .cu units with CudaBackend.
+// The one parallel seam. Every data-parallel step is a ParallelFor (or a Thrust algorithm on a
+// backend's execution policy). Kernels are templates over the backend: CPU units instantiate them
+// with CpuBackend (a team of one thread per core, below; Thrust's sequential system), the thin .cu
+// units with CudaBackend.
 #pragma once
 
 #include <thrust/for_each.h>
 #include <thrust/host_vector.h>
 #include <thrust/iterator/counting_iterator.h>
-#include <thrust/system/omp/execution_policy.h>
+#include <thrust/system/cpp/execution_policy.h>
 #include <cstdint>
 
 #include "base/common.h"
@@ -19,7 +20,7 @@ struct CpuBackend {
   static constexpr BackendKind kKind = BackendKind::kCpu;
   template <class T>
   using Vector = thrust::host_vector<T>;
-  static auto Policy() { return thrust::omp::par; }
+  static auto Policy() { return thrust::cpp::par; }  // the few Thrust calls on the CPU are small
   // Reads one value that lives in this backend's memory.
   template <class T>
   static T Read(const T* p) {
@@ -37,20 +38,38 @@ auto Data(const V& v) {
   return thrust::raw_pointer_cast(v.data());
 }
 
+namespace detail {
+// The CPU team: one thread per core (SetThreadCount), the caller one of them, the others waiting
+// for work spinning a while, then asleep. RunOnCpuTeam calls body(context, begin, end) over ranges
+// that cover [0, n) once: one even share per thread (the same shares every call), or guided chunks
+// (each thread takes the rest's share per thread as it comes free: a half, a quarter, ...). A call
+// from inside a team's work, or while another thread's call runs, runs on its own thread.
+using RangeBody = void (*)(void* context, int64_t begin, int64_t end);
+void RunOnCpuTeam(int64_t n, bool even, RangeBody body, void* context);
+
+template <class F>
+void RunRange(void* context, int64_t begin, int64_t end) {
+  F& f = *static_cast<F*>(context);
+  for (int64_t i = begin; i < end; ++i) f(i);
+}
+}  // namespace detail
+
 // Runs f(i) for i in [0, n) on backend B. `description` names the stage for profiles. On the CPU,
 // fewer than `team_from` items run on the calling thread: for a cheap step over few items,
 // waking the team costs more than the work.
 template <class B, class F>
 void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2) {
   (void)description;
-  (void)team_from;
   if (n <= 0) return;
   if constexpr (B::kKind == BackendKind::kCpu) {
     // Work items differ in cost (a ray through glass, a small root of a dense cloth), so chunks
     // go to whichever thread is free, large ones first.
-#pragma omp parallel for schedule(guided) if (n >= team_from)
-    for (int64_t i = 0; i < n; ++i) f(i);
+    if (n < team_from)
+      detail::RunRange<F>(&f, 0, n);
+    else
+      detail::RunOnCpuTeam(n, false, detail::RunRange<F>, &f);
   } else {
+    (void)team_from;
     thrust::for_each_n(B::Policy(), thrust::counting_iterator<int64_t>(0), n, f);
   }
 }
@@ -62,9 +81,7 @@ void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2)
 template <class B, class F>
 void ParallelForEven(const char* description, int64_t n, F f) {
   if constexpr (B::kKind == BackendKind::kCpu) {
-    if (n <= 0) return;
-#pragma omp parallel for schedule(static)
-    for (int64_t i = 0; i < n; ++i) f(i);
+    if (n > 0) detail::RunOnCpuTeam(n, true, detail::RunRange<F>, &f);
   } else {
     ParallelFor<B>(description, n, f);
   }

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <thrust/copy.h>
-#include <thrust/count.h>
 
 #include <algorithm>
 #include <chrono>
@@ -439,8 +438,7 @@ void ResolveCameraLevel(uint32_t count, const uint32_t* pixel, const Vec3* radia
 // Scales by the exposure; a pixel that is not finite (a bug upstream) is counted and set to 0.
 template <class B>
 uint32_t Expose(uint32_t pixels, float exposure, Vec3* accum) {
-  uint32_t nonfinite = uint32_t(
-      thrust::count_if(B::Policy(), accum, accum + pixels, [] SHEER_CPU_GPU(const Vec3& v) { return !IsFinite(v); }));
+  uint32_t nonfinite = CountIf<B>(pixels, [=] SHEER_CPU_GPU(int64_t i) { return !IsFinite(accum[i]); });
   ParallelFor<B>("tracer.exposure", pixels, [=] SHEER_CPU_GPU(int64_t i) {
     Vec3 v = accum[i] * exposure;
     accum[i] = IsFinite(v) ? Max(v, Vec3(0.0f)) : Vec3(0.0f);

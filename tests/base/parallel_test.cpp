@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+#include <vector>
+
 #include "base/compact.h"
 #include "base/parallel.h"
 #include "base/rng.h"
@@ -8,11 +12,59 @@ namespace sheer {
 namespace {
 
 TEST(Parallel, ParallelForVisitsEveryIndexOnce) {
-  const int n = 100003;
-  std::vector<int> visits(n, 0);
+  for (int threads : {1, 2, 3, 8})
+    for (int n : {1, 2, 7, 6400, 100003}) {
+      SetThreadCount(threads);
+      std::vector<int> visits(size_t(n), 0);
+      int* p = visits.data();
+      ParallelFor<CpuBackend>("test.visit", n, [=](int64_t i) { p[i] += 1; });
+      for (int i = 0; i < n; ++i) ASSERT_EQ(visits[size_t(i)], 1) << "index " << i << " of " << n;
+    }
+  SetThreadCount(0);
+}
+
+// A ParallelFor inside another's items runs on the item's thread; every inner index still comes once.
+TEST(Parallel, NestedParallelForVisitsEveryIndexOnce) {
+  SetThreadCount(2);
+  const int outer = 64, inner = 1000;
+  std::vector<int> visits(outer * inner, 0);
   int* p = visits.data();
-  ParallelFor<CpuBackend>("test.visit", n, [=](int64_t i) { p[i] += 1; });
-  for (int i = 0; i < n; ++i) ASSERT_EQ(visits[i], 1) << "index " << i;
+  ParallelFor<CpuBackend>("test.outer", outer, [=](int64_t o) {
+    ParallelForEven<CpuBackend>("test.inner", inner, [=](int64_t i) { p[o * inner + i] += 1; });
+  });
+  for (int i = 0; i < outer * inner; ++i) ASSERT_EQ(visits[size_t(i)], 1) << "index " << i;
+  SetThreadCount(0);
+}
+
+// Two threads calling at once (one of them runs its loop alone), and a team woken after its
+// workers fell asleep: every index once, no call left waiting.
+TEST(Parallel, ConcurrentCallersAndSleepingWorkers) {
+  SetThreadCount(2);
+  const int n = 200000;
+  std::vector<int> a(n, 0), b(n, 0);
+  auto run = [n](int* p) {
+    for (int round = 0; round < 20; ++round) ParallelFor<CpuBackend>("test.concurrent", n, [=](int64_t i) { p[i]++; });
+  };
+  std::thread other(run, b.data());
+  run(a.data());
+  other.join();
+  for (int i = 0; i < n; ++i) ASSERT_TRUE(a[size_t(i)] == 20 && b[size_t(i)] == 20) << "index " << i;
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the worker sleeps after 0.5 ms
+  int* p = a.data();
+  ParallelForEven<CpuBackend>("test.after_sleep", n, [=](int64_t i) { p[i]++; });
+  for (int i = 0; i < n; ++i) ASSERT_EQ(a[size_t(i)], 21) << "index " << i;
+  SetThreadCount(0);
+}
+
+TEST(Parallel, CountIfCountsEveryBlock) {
+  for (int threads : {1, 2})
+    for (int64_t n : {0, 1, 8191, 8192, 8193, 100003}) {
+      SetThreadCount(threads);
+      uint32_t expected = 0;
+      for (int64_t i = 0; i < n; ++i) expected += i % 3 == 0 || i == n - 1;
+      EXPECT_EQ(CountIf<CpuBackend>(n, [=](int64_t i) { return i % 3 == 0 || i == n - 1; }), expected) << n;
+    }
+  SetThreadCount(0);
 }
 
 TEST(Parallel, ParallelForEvenVisitsEveryIndexOnce) {
