@@ -129,9 +129,9 @@ inline Lanes Select(Lanes mask, Lanes a, Lanes b) { return VOr(VAnd(mask, a), VA
 inline Lanes Or(Lanes a, Lanes b, Lanes c) { return VOr(VOr(a, b), c); }
 
 // The packet prepared for the watertight test: one axis permutation for all lanes, each lane's
-// origin, shear and direction, and each lane's own prepared ray for the scalar recheck. shared:
-// every lane starts at origin; otherwise every lane's direction has the signs up (a component
-// positive: its bit set) and none is zero.
+// origin, shear and direction, and each lane's prepared ray for the scalar rechecks (Lane).
+// shared: every lane starts at origin; otherwise every lane's direction has the signs up (bit a
+// set: component a positive) and none is zero.
 struct PacketRay {
   int kx = 0, ky = 1, kz = 2;
   bool shared = true;
@@ -264,9 +264,6 @@ SHEER_INLINE LaneCrossings CrossLanes(const PacketRay& ray, const LeafTriangle& 
   x.b2 = VMul(w, inv_det);
   return x;
 }
-
-template <class Leaf>
-SHEER_INLINE bool Walk(const KdTreeView& tree, const PacketRay& ray, int lanes, Lanes t0, Lanes t1, Leaf& leaf);
 
 // TraverseLeaves with lanes: the same node steps per lane, the children in the packet's order, a
 // lane's far child pushed with its own interval. leaf(node, lanes, t0, t1) tests a leaf for its
