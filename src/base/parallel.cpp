@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -66,10 +67,13 @@ class CpuTeam {
       wake_.notify_all();
     }
     t_in_team = true;
-    Work(0);
+    WorkKeepingErrors(0);
     t_in_team = false;
     while (unfinished_.load(std::memory_order_acquire) != 0) CpuRelax();
+    std::exception_ptr error = error_;
+    error_ = nullptr;
     busy_.store(false, std::memory_order_release);
+    if (error) std::rethrow_exception(error);
   }
 
  private:
@@ -89,6 +93,16 @@ class CpuTeam {
       } while (!next_.compare_exchange_weak(begin, begin + count, std::memory_order_relaxed));
       body_(context_, begin, begin + count);
       begin = next_.load(std::memory_order_relaxed);
+    }
+  }
+
+  // Work, the first exception of any thread kept for the caller to throw once every thread is done.
+  void WorkKeepingErrors(int index) {
+    try {
+      Work(index);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex_);
+      if (!error_) error_ = std::current_exception();
     }
   }
 
@@ -112,7 +126,7 @@ class CpuTeam {
         idle_since = std::chrono::steady_clock::now();
       }
       seen = job;
-      Work(index);
+      WorkKeepingErrors(index);
       unfinished_.fetch_sub(1, std::memory_order_release);
     }
   }
@@ -131,6 +145,8 @@ class CpuTeam {
   std::atomic<bool> stop_{false}, busy_{false};
   std::mutex sleep_mutex_;
   std::condition_variable wake_;
+  std::mutex error_mutex_;
+  std::exception_ptr error_;
 };
 
 int g_threads = 0;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -53,6 +54,23 @@ TEST(Parallel, ConcurrentCallersAndSleepingWorkers) {
   int* p = a.data();
   ParallelForEven<CpuBackend>("test.after_sleep", n, [=](int64_t i) { p[i]++; });
   for (int i = 0; i < n; ++i) ASSERT_EQ(a[size_t(i)], 21) << "index " << i;
+  SetThreadCount(0);
+}
+
+// An exception in any thread's items reaches the caller once every thread is done, and the team
+// runs the next loop as before.
+TEST(Parallel, ExceptionsReachTheCaller) {
+  SetThreadCount(2);
+  for (int64_t throwing : {int64_t(0), int64_t(99999)})
+    EXPECT_THROW(ParallelFor<CpuBackend>("test.throw", 100000,
+                                         [=](int64_t i) {
+                                           if (i == throwing) throw std::runtime_error("item");
+                                         }),
+                 std::runtime_error);
+  std::vector<int> visits(1000, 0);
+  int* p = visits.data();
+  ParallelForEven<CpuBackend>("test.after_throw", 1000, [=](int64_t i) { p[i]++; });
+  for (int v : visits) ASSERT_EQ(v, 1);
   SetThreadCount(0);
 }
 
