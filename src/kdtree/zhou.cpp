@@ -5,6 +5,30 @@ namespace sheer {
 
 template class ZhouBuilder<CpuBackend>;
 
+namespace zhou {
+
+bool SweepPlanesInLanes() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool lanes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                            __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vpopcntdq");
+  return lanes;
+#else
+  return false;
+#endif
+}
+
+void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (SweepPlanesInLanes()) {
+    SweepPlanesAvx512(a, begin, end, best);
+    return;
+  }
+#endif
+  SweepPlanes(a, begin, end, best);
+}
+
+}  // namespace zhou
+
 #if !SHEER_HAS_CUDA
 void BuildZhouOnCuda(const Triangles&, int, bool, KdTree<CpuBackend>*, std::vector<double>*) {
   throw Error("this build has no CUDA backend");

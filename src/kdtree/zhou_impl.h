@@ -12,6 +12,7 @@
 #include "base/error.h"
 #include "kdtree/clip.h"
 #include "kdtree/kdtree.h"
+#include "kdtree/sweep.h"
 
 namespace sheer {
 
@@ -683,6 +684,33 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
   });
 }
 
+// The sweep of sweep.h, one plane at a time.
+SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, SweepBest* best) {
+  for (int k = begin; k < end; ++k) {
+    bool owned = (a.owner[k] & a.plain) != 0;
+    float s = a.pos[k];
+    int nb = Popcount(a.below[k] & a.plain), na = Popcount(a.above[k] & a.plain);
+    // Further planes have no fewer triangles below and no less area below
+    float area_below = 2 * (a.face + a.perimeter * (s - a.lo));
+    if (kTraversalCost + float(nb) * area_below * a.bound >= best->cost) return;
+    float area_above = 2 * (a.face + a.perimeter * (a.hi - s));
+    float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * a.inv_area;
+    if (cost < best->cost && owned) *best = {cost, k, nb, na};
+  }
+}
+
+// The sweep each backend runs: on the CPU in lanes where it can.
+template <class B>
+struct SmallSweep {
+  SHEER_CPU_GPU static void Planes(const SweepAxis& a, int begin, int end, SweepBest* best) {
+    SweepPlanes(a, begin, end, best);
+  }
+};
+template <>
+struct SmallSweep<CpuBackend> {
+  static void Planes(const SweepAxis& a, int begin, int end, SweepBest* best) { SweepPlanesCpu(a, begin, end, best); }
+};
+
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
@@ -860,6 +888,23 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               best_k = k;
             }
           };
+          // No clipped triangle: the plain sweep
+          if (planes.n == 0) {
+            int c = axis * kAxisCandidates;
+            SweepAxis sweep{cand_pos + c, cand_below + c, cand_above + c, cand_owner + c, plain,      lo,
+                            hi,           face,           perimeter,      inv_area,       bound_scale};
+            SweepBest found{best, -1, 0, 0};
+            SmallSweep<B>::Planes(sweep, it.range[axis][0], it.range[axis][1], &found);
+            if (found.k >= 0) {
+              best = found.cost;
+              best_axis = axis;
+              best_s = cand_pos[c + found.k];
+              best_below = found.below;
+              best_above = found.above;
+              best_k = found.k;
+            }
+            continue;
+          }
           // The clipped triangles counted with cursors: both loops visit planes in increasing order
           ClippedCursor at;
           for (int k = it.range[axis][0]; k < it.range[axis][1]; ++k) {

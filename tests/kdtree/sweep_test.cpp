@@ -1,0 +1,93 @@
+// The small-node stage's sweep (kdtree/sweep.h): eight planes at a time in AVX-512 lanes gives the
+// scalar sweep's best plane, cost, index and counts bit for bit.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "base/rng.h"
+#include "kdtree/zhou_impl.h"
+
+namespace sheer::zhou {
+namespace {
+
+// A small node along one axis: up to 64 triangles' extents in [0, 1) (some flat, some sharing
+// faces, as a grid's do), the sorted distinct planes of their faces, and per plane the masks of the
+// triangles below (lo < s, or flat at s), above (hi > s) and owning it (a face at s).
+struct SweepCase {
+  std::vector<float> pos;
+  std::vector<uint64_t> below, above, owner;
+  SweepAxis axis;
+};
+
+SweepCase MakeCase(Rng& rng) {
+  SweepCase c;
+  int n = 1 + int(rng.NextU32() % 64);
+  std::vector<float> lo(static_cast<size_t>(n)), hi(static_cast<size_t>(n));
+  for (int t = 0; t < n; ++t) {
+    float a = float(rng.NextU32() % 40) / 40.0f, b = rng.Uniform() < 0.2f ? a : float(rng.NextU32() % 40) / 40.0f;
+    lo[size_t(t)] = std::min(a, b);
+    hi[size_t(t)] = std::max(a, b);
+  }
+  c.pos = lo;
+  c.pos.insert(c.pos.end(), hi.begin(), hi.end());
+  std::sort(c.pos.begin(), c.pos.end());
+  c.pos.erase(std::unique(c.pos.begin(), c.pos.end()), c.pos.end());
+  for (float s : c.pos) {
+    uint64_t b = 0, a = 0, o = 0;
+    for (int t = 0; t < n; ++t) {
+      uint64_t bit = uint64_t(1) << t;
+      if (lo[size_t(t)] < s || (lo[size_t(t)] == s && hi[size_t(t)] == s)) b |= bit;
+      if (hi[size_t(t)] > s) a |= bit;
+      if (lo[size_t(t)] == s || hi[size_t(t)] == s) o |= bit;
+    }
+    c.below.push_back(b);
+    c.above.push_back(a);
+    c.owner.push_back(o);
+  }
+  uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
+  uint64_t plain = rng.Uniform() < 0.5f ? all : all & (uint64_t(rng.NextU32()) << 32 | rng.NextU32());
+  float face = 0.05f + rng.Uniform(), perimeter = 0.5f + rng.Uniform();
+  float area = 2 * (face + perimeter);
+  c.axis = {c.pos.data(),
+            c.below.data(),
+            c.above.data(),
+            c.owner.data(),
+            plain,
+            -0.01f,
+            1.01f,
+            face,
+            perimeter,
+            1.0f / area,
+            kIntersectCost / area * (1 - 1e-5f)};
+  return c;
+}
+
+TEST(SmallSweep, LanesGiveTheScalarSweepBitForBit) {
+  if (!SweepPlanesInLanes()) GTEST_SKIP() << "this CPU has no AVX-512 popcount: the CPU sweeps one plane at a time";
+  Rng rng(2024);
+  int found = 0, none = 0, mismatches = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    SweepCase c = MakeCase(rng);
+    int planes = int(c.pos.size());
+    int begin = int(rng.NextU32() % uint32_t(planes)), end = begin + int(rng.NextU32() % uint32_t(planes - begin + 1));
+    // The best so far: none yet (a leaf's cost), or a lower one that stops the sweep early
+    float start = float(__builtin_popcountll(c.axis.plain)) * (rng.Uniform() < 0.5f ? 1.0f : rng.Uniform());
+    SweepBest scalar{start, -1, 0, 0}, lanes{start, -1, 0, 0};
+    SweepPlanes(c.axis, begin, end, &scalar);
+    SweepPlanesAvx512(c.axis, begin, end, &lanes);
+    bool same = std::memcmp(&scalar.cost, &lanes.cost, sizeof(float)) == 0 && scalar.k == lanes.k &&
+                scalar.below == lanes.below && scalar.above == lanes.above;
+    if (!same && mismatches++ == 0)
+      ADD_FAILURE() << "trial " << trial << ": scalar k " << scalar.k << " cost " << scalar.cost << ", lanes k "
+                    << lanes.k << " cost " << lanes.cost;
+    (scalar.k >= 0 ? found : none)++;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(found, 500) << "too few sweeps found a plane";
+  EXPECT_GT(none, 100) << "too few sweeps found none";
+}
+
+}  // namespace
+}  // namespace sheer::zhou
