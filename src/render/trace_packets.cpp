@@ -20,6 +20,18 @@ void ClosestHits(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, c
     if (!(answered >> l & 1)) IntersectClosest(tree, leaf_tris, rays[l], 0.0f, tmax ? tmax[l] : kInfinity, &hits[l]);
 }
 
+// ClosestHits of the rays packet[0, n) of the arrays (tmax null: unbounded), hits[l] for packet[l].
+void ClosestHitsOf(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const Vec3* origin,
+                   const Vec3* direction, const float* tmax, const uint32_t* packet, int n, Hit* hits) {
+  Ray rays[kPacketRays];
+  float bound[kPacketRays];
+  for (int l = 0; l < n; ++l) {
+    rays[l] = Ray{origin[packet[l]], direction[packet[l]]};
+    if (tmax) bound[l] = tmax[packet[l]];
+  }
+  ClosestHits(tree, leaf_tris, rays, tmax ? bound : nullptr, n, hits);
+}
+
 // The rays of a window of neighbouring rays a packet walk takes together: up to kSpawnWindow.
 constexpr uint32_t kSpawnWindow = 256;
 
@@ -67,17 +79,15 @@ void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles&
   static_assert(kScatterBlock % kPacketRays == 0, "a packet stays within one block of neighbouring rays");
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<CpuBackend>("tracer.trace_packets", scatter.Size() / kPacketRays, [=](int64_t i) {
-    Ray rays[kPacketRays];
     uint32_t r[kPacketRays];
     int count = 0;
     for (; count < kPacketRays; ++count) {
       uint32_t k = scatter(i * kPacketRays + count);
       if (k == scatter.n) break;
       r[count] = begin + k;
-      rays[count] = Ray{origin[r[count]], direction[r[count]]};
     }
     Hit hits[kPacketRays];
-    ClosestHits(tree, leaf_tris, rays, nullptr, count, hits);
+    ClosestHitsOf(tree, leaf_tris, origin, direction, nullptr, r, count, hits);
     for (int l = 0; l < count; ++l) hit[r[l]] = hits[l];
   });
 }
@@ -95,10 +105,8 @@ void TraceSpawnedPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf
       r[count] = begin + k;
     }
     InSignPackets(direction, r, count, [&](const uint32_t* packet, int n) {
-      Ray rays[kPacketRays];
-      for (int l = 0; l < n; ++l) rays[l] = Ray{origin[packet[l]], direction[packet[l]]};
       Hit hits[kPacketRays];
-      ClosestHits(tree, leaf_tris, rays, nullptr, n, hits);
+      ClosestHitsOf(tree, leaf_tris, origin, direction, nullptr, packet, n, hits);
       for (int l = 0; l < n; ++l) hit[packet[l]] = hits[l];
     });
   });
@@ -117,14 +125,8 @@ void TraceDistancesInPackets(const KdTreeView& tree, const PackedLeafTriangles& 
       shared = shared && origin[first + j] == origin[first];
     }
     auto walk = [&](const uint32_t* packet, int lanes) {
-      Ray rays[kPacketRays];
-      float bound[kPacketRays];
-      for (int l = 0; l < lanes; ++l) {
-        rays[l] = Ray{origin[packet[l]], direction[packet[l]]};
-        bound[l] = tmax[packet[l]];
-      }
       Hit hits[kPacketRays];
-      ClosestHits(tree, leaf_tris, rays, bound, lanes, hits);
+      ClosestHitsOf(tree, leaf_tris, origin, direction, tmax, packet, lanes, hits);
       for (int l = 0; l < lanes; ++l) t[packet[l]] = hits[l].tri != kNoTriangle ? hits[l].t : kInfinity;
     };
     if (shared) {
