@@ -3,6 +3,8 @@
 //   SHEER_UPDATE_REFERENCES=1 build/tests/test_render --gtest_filter='Regression.*'
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -152,6 +154,45 @@ TEST(Renderer, CapturedRaysAreTheFramesRays) {
   renderer->TraceBatch(batches[0], &t);
   ASSERT_EQ(t.size(), batches[0].size());
   for (float d : t) EXPECT_TRUE(d > 0 && d < 20) << d;
+}
+
+// The peer's batch of every level (camera rays from the eye, spawned rays from many origins, in
+// packets where they can be) traced as a whole gives each ray's distance as tracing it alone does,
+// bit for bit, bounded rays (walked one by one) among them.
+TEST(Renderer, TraceBatchIsEveryRayAlone) {
+  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
+  scene.render.width = 32;
+  scene.render.height = 24;
+  std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCpu, scene);
+  Image image;
+  renderer->Render(scene.camera, &image);
+  RayBatch all;
+  for (const RayBatch& level : renderer->CapturedRays()) {
+    all.origin.insert(all.origin.end(), level.origin.begin(), level.origin.end());
+    all.direction.insert(all.direction.end(), level.direction.begin(), level.direction.end());
+    all.tmax.insert(all.tmax.end(), level.tmax.begin(), level.tmax.end());
+  }
+  ASSERT_GT(all.size(), 32u * 24u);
+  for (size_t i = 0; i < all.size(); i += 7) all.tmax[i] = 0.8f;
+  HitDistances together;
+  renderer->TraceBatch(all, &together);
+  ASSERT_EQ(together.size(), all.size());
+  int mismatches = 0, hits = 0, bounded_misses = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    RayBatch one;
+    one.origin = {all.origin[i]};
+    one.direction = {all.direction[i]};
+    one.tmax = {all.tmax[i]};
+    HitDistances alone;
+    renderer->TraceBatch(one, &alone);
+    if (std::memcmp(&alone[0], &together[i], sizeof(float)) != 0 && mismatches++ == 0)
+      ADD_FAILURE() << "ray " << i << ": alone " << alone[0] << ", in the batch " << together[i];
+    hits += together[i] < kInfinity;
+    bounded_misses += i % 7 == 0 && together[i] == kInfinity;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(hits, int(all.size()) / 2);
+  EXPECT_GT(bounded_misses, 0) << "no bounded ray stopped short of its hit";
 }
 
 }  // namespace
