@@ -916,11 +916,9 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             bool owned = (cand_owner[c] & plain) != 0;
             float s = cand_pos[c];
             int nb = Popcount(cand_below[c] & plain), na = Popcount(cand_above[c] & plain);
-            if (planes.n > 0) {
-              at.Advance(planes, s);
-              nb += at.Below();
-              na += at.Above(planes);
-            }
+            at.Advance(planes, s);
+            nb += at.Below();
+            na += at.Above(planes);
             // Further planes have no fewer triangles below and no less area below
             float area_below = area_below_of(s);
             if (kTraversalCost + float(nb) * area_below * bound_scale >= best) break;
