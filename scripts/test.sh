@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-$(nproc)}
-# Test programs run side by side; idle OpenMP workers must not spin on the cores the others need.
+# Test programs run side by side; idle workers (the CPU team's, OpenMP's) must not spin on the cores the others need.
 export OMP_WAIT_POLICY=passive
 
 bash scripts/install-deps.sh

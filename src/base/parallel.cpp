@@ -6,6 +6,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -26,18 +27,24 @@ inline void CpuRelax() {
 }
 
 // How long an idle worker spins for the next job before it sleeps: longer than the serial gaps of
-// a frame (a stage's bookkeeping between passes), short enough not to burn a core for nothing.
-constexpr auto kSpinBeforeSleep = std::chrono::microseconds(500);
+// a frame (a stage's bookkeeping between passes), short enough not to burn a core for nothing. With
+// OMP_WAIT_POLICY=passive (as OpenMP reads it) workers sleep at once, for programs that share the
+// cores with others (the tests run side by side).
+std::chrono::microseconds SpinBeforeSleep() {
+  const char* policy = std::getenv("OMP_WAIT_POLICY");
+  bool passive = policy && (std::strcmp(policy, "passive") == 0 || std::strcmp(policy, "PASSIVE") == 0);
+  return std::chrono::microseconds(passive ? 0 : 500);
+}
 
 thread_local bool t_in_team = false;
 
 // A job goes to the workers by a release-increment of `generation`, which each worker watches;
 // the caller takes a share too and then waits for `unfinished` to reach 0. A worker that has
-// seen no job for kSpinBeforeSleep sleeps on `wake` until the generation moves (counted in
+// seen no job for SpinBeforeSleep() sleeps on `wake` until the generation moves (counted in
 // `sleepers`, so a caller notifies only when someone sleeps).
 class CpuTeam {
  public:
-  explicit CpuTeam(int threads) : threads_(threads) {
+  explicit CpuTeam(int threads) : threads_(threads), spin_(SpinBeforeSleep()) {
     for (int index = 1; index < threads_; ++index) workers_.emplace_back([this, index] { WorkerLoop(index); });
   }
   ~CpuTeam() {
@@ -115,7 +122,7 @@ class CpuTeam {
       for (int spin = 0; (job = generation_.load(std::memory_order_acquire)) == seen; ++spin) {
         if (stop_.load(std::memory_order_relaxed)) return;
         CpuRelax();
-        if (spin % 256 != 255 || std::chrono::steady_clock::now() - idle_since < kSpinBeforeSleep) continue;
+        if (spin_.count() > 0 && (spin % 256 != 255 || std::chrono::steady_clock::now() - idle_since < spin_)) continue;
         // Asleep: the caller's increment of generation_ and its read of sleepers_ are ordered
         // with this increment of sleepers_ and the read of generation_ below (all seq_cst), so
         // either the caller sees a sleeper and notifies, or the wait's test sees the new job
@@ -132,6 +139,7 @@ class CpuTeam {
   }
 
   const int threads_;
+  const std::chrono::microseconds spin_;  // SpinBeforeSleep
   std::vector<std::thread> workers_;
   // The job, written by the caller before generation_ moves
   int64_t n_ = 0;
