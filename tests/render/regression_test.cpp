@@ -136,14 +136,20 @@ TEST(FrameLoop, ShadowCacheDoesNotChangeTheImage) {
 namespace sheer {
 namespace {
 
-TEST(Renderer, CapturedRaysAreTheFramesRays) {
-  // Inside the closed room every camera ray hits something; the captured levels hold every ray.
+// The CPU renderer of the default scene after one frame at 32 x 24.
+std::unique_ptr<Renderer> RenderedDefaultFrame() {
   Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
   scene.render.width = 32;
   scene.render.height = 24;
   std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCpu, scene);
   Image image;
   renderer->Render(scene.camera, &image);
+  return renderer;
+}
+
+TEST(Renderer, CapturedRaysAreTheFramesRays) {
+  // Inside the closed room every camera ray hits something; the captured levels hold every ray.
+  std::unique_ptr<Renderer> renderer = RenderedDefaultFrame();
   std::vector<RayBatch> batches = renderer->CapturedRays();
   ASSERT_GE(batches.size(), 2u);
   ASSERT_EQ(batches[0].size(), 32u * 24u);
@@ -160,12 +166,7 @@ TEST(Renderer, CapturedRaysAreTheFramesRays) {
 // packets where they can be) traced as a whole gives each ray's distance as tracing it alone does,
 // bit for bit, bounded rays (walked one by one) among them.
 TEST(Renderer, TraceBatchIsEveryRayAlone) {
-  Scene scene = LoadScene(std::string(SHEER_SOURCE_DIR) + "/scenes/default.json");
-  scene.render.width = 32;
-  scene.render.height = 24;
-  std::unique_ptr<Renderer> renderer = MakeRenderer(BackendKind::kCpu, scene);
-  Image image;
-  renderer->Render(scene.camera, &image);
+  std::unique_ptr<Renderer> renderer = RenderedDefaultFrame();
   RayBatch all;
   for (const RayBatch& level : renderer->CapturedRays()) {
     all.origin.insert(all.origin.end(), level.origin.begin(), level.origin.end());
