@@ -5,11 +5,21 @@
 #include <thrust/scan.h>
 
 #include <algorithm>
-#include <vector>
 
 #include "base/parallel.h"
 
 namespace sheer {
+
+// The CPU's block-wise passes below: [0, n) in at most kCpuBlocks blocks of at least 8192 items
+// (enough for a team of a few threads, and a fixed array of per-block values: no allocation).
+constexpr int64_t kCpuBlocks = 64;
+struct CpuBlocks {
+  int64_t n, size, count;
+  explicit CpuBlocks(int64_t n_)
+      : n(n_), size(std::max<int64_t>(8192, (n_ + kCpuBlocks - 1) / kCpuBlocks)), count((n_ + size - 1) / size) {}
+  int64_t Begin(int64_t b) const { return b * size; }
+  int64_t End(int64_t b) const { return std::min(n, (b + 1) * size); }
+};
 
 // Writes the indices i with flags[i] != 0 to out, in increasing order, and returns their count.
 // `offsets` is scratch of n + 1 entries: the exclusive scan of the flags. Scan then scatter: no
@@ -19,25 +29,23 @@ template <class B>
 uint32_t CompactIndices(const uint32_t* flags, uint32_t n, uint32_t* offsets, uint32_t* out) {
   if (n == 0) return 0;
   if constexpr (B::kKind == BackendKind::kCpu) {
-    constexpr int64_t kBlock = 8192;
-    const int64_t blocks = (int64_t(n) + kBlock - 1) / kBlock;
-    std::vector<uint32_t> block_start(size_t(blocks) + 1, 0u);
-    uint32_t* start = block_start.data();
-    ParallelFor<B>("compact.block_sums", blocks, [=](int64_t b) {
+    const CpuBlocks blocks(n);
+    uint32_t start[kCpuBlocks + 1] = {};
+    ParallelFor<B>("compact.block_sums", blocks.count, [&](int64_t b) {
       uint32_t sum = 0;
-      for (int64_t i = b * kBlock, end = std::min<int64_t>(n, i + kBlock); i < end; ++i) sum += flags[i];
+      for (int64_t i = blocks.Begin(b); i < blocks.End(b); ++i) sum += flags[i];
       start[b + 1] = sum;
     });
-    for (int64_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
-    ParallelFor<B>("compact.scatter", blocks, [=](int64_t b) {
+    for (int64_t b = 0; b < blocks.count; ++b) start[b + 1] += start[b];
+    ParallelFor<B>("compact.scatter", blocks.count, [&](int64_t b) {
       uint32_t offset = start[b];
-      for (int64_t i = b * kBlock, end = std::min<int64_t>(n, i + kBlock); i < end; ++i) {
+      for (int64_t i = blocks.Begin(b); i < blocks.End(b); ++i) {
         offsets[i] = offset;
         if (flags[i]) out[offset] = uint32_t(i);
         offset += flags[i];
       }
     });
-    offsets[n] = start[blocks];
+    offsets[n] = start[blocks.count];
     return offsets[n];
   } else {
     thrust::exclusive_scan(B::Policy(), flags, flags + n, offsets);
@@ -54,17 +62,13 @@ template <class B, class P>
 uint32_t CountIf(int64_t n, P pred) {
   if (n <= 0) return 0;
   if constexpr (B::kKind == BackendKind::kCpu) {
-    constexpr int64_t kBlock = 8192;
-    const int64_t blocks = (n + kBlock - 1) / kBlock;
-    std::vector<uint32_t> block_count(size_t(blocks), 0u);
-    uint32_t* count = block_count.data();
-    ParallelFor<B>("count_if.blocks", blocks, [=](int64_t b) {
-      uint32_t c = 0;
-      for (int64_t i = b * kBlock, end = std::min(n, i + kBlock); i < end; ++i) c += pred(i) ? 1u : 0u;
-      count[b] = c;
+    const CpuBlocks blocks(n);
+    uint32_t count[kCpuBlocks] = {};
+    ParallelFor<B>("count_if.blocks", blocks.count, [&](int64_t b) {
+      for (int64_t i = blocks.Begin(b); i < blocks.End(b); ++i) count[b] += pred(i) ? 1u : 0u;
     });
     uint32_t total = 0;
-    for (uint32_t c : block_count) total += c;
+    for (int64_t b = 0; b < blocks.count; ++b) total += count[b];
     return total;
   } else {
     return uint32_t(thrust::count_if(B::Policy(), thrust::counting_iterator<int64_t>(0),

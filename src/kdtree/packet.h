@@ -19,6 +19,13 @@ namespace sheer {
 // The most rays one packet call takes.
 constexpr int kPacketRays = 16;
 
+// The signs of a direction's components (bit a set: component a positive), or -1 where one is 0
+// or not a number: rays from different origins walk together only with the same signs.
+inline int DirectionSigns(const Vec3& d) {
+  if (!(d.x != 0 && d.y != 0 && d.z != 0)) return -1;
+  return int(d.x > 0) | int(d.y > 0) << 1 | int(d.z > 0) << 2;
+}
+
 // The widest walk this CPU runs: 16 (AVX-512), 8 (AVX2), 4 (SSE2), or 0 (none: every call answers no
 // lane).
 int PacketWidth();

@@ -158,13 +158,6 @@ struct PacketRay {
   }
 };
 
-// The signs of a direction's components (bit a: component a positive), or -1 where one is 0 or
-// not a number.
-inline int Signs(const Vec3& d) {
-  if (!(d.x != 0 && d.y != 0 && d.z != 0)) return -1;
-  return int(d.x > 0) | int(d.y > 0) << 1 | int(d.z > 0) << 2;
-}
-
 // Prepares the rays of the lanes named by lanes (others take the first one's values); false where
 // a direction is zero or not finite, the axis permutations differ, or the origins differ and the
 // directions' signs do not agree (or an origin is not finite). Each lane's prepared ray is
@@ -185,10 +178,10 @@ SHEER_INLINE bool MakePacketRay(const Ray* rays, int lanes, PacketRay* ray) {
       d[a][l] = r.d[a];
     }
   }
-  int up = Signs(r0.d);
+  int up = DirectionSigns(r0.d);
   for (int l = 0; l < kLanes && !shared; ++l) {
     const Ray& r = lanes & (1 << l) ? rays[l] : r0;
-    if (up < 0 || Signs(r.d) != up || !IsFinite(r.o)) return false;
+    if (up < 0 || DirectionSigns(r.d) != up || !IsFinite(r.o)) return false;
   }
   WatertightRay w = MakeWatertightRay(r0);
   ray->kx = w.kx;

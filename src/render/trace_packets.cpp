@@ -32,6 +32,18 @@ void ClosestHitsOf(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris,
   ClosestHits(tree, leaf_tris, rays, tmax ? bound : nullptr, n, hits);
 }
 
+// The rays begin + k of scatter indices [i width, (i + 1) width) into r, up to the first index
+// past the rays; returns how many.
+uint32_t ScatteredRun(const RayScatter& scatter, uint32_t begin, int64_t i, uint32_t width, uint32_t* r) {
+  uint32_t count = 0;
+  for (; count < width; ++count) {
+    uint32_t k = scatter(i * width + count);
+    if (k == scatter.n) break;
+    r[count] = begin + k;
+  }
+  return count;
+}
+
 // The rays of a window of neighbouring rays a packet walk takes together: up to kSpawnWindow.
 constexpr uint32_t kSpawnWindow = 256;
 
@@ -46,8 +58,8 @@ void InSignPackets(const Vec3* direction, const uint32_t* r, uint32_t count, F p
   uint32_t start[kKinds + 1] = {};
   for (uint32_t j = 0; j < count; ++j) {
     Vec3 d = direction[r[j]];
-    int signs = d.x != 0 && d.y != 0 && d.z != 0 ? int(d.x > 0) | int(d.y > 0) << 1 | int(d.z > 0) << 2 : 8;
-    kind[j] = uint8_t(signs * 3 + MaxAxis(Abs(d)));
+    int signs = DirectionSigns(d);
+    kind[j] = uint8_t((signs < 0 ? 8 : signs) * 3 + MaxAxis(Abs(d)));
     start[kind[j] + 1]++;
   }
   for (uint32_t k = 0; k < kKinds; ++k) start[k + 1] += start[k];
@@ -80,12 +92,7 @@ void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles&
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<CpuBackend>("tracer.trace_packets", scatter.Size() / kPacketRays, [=](int64_t i) {
     uint32_t r[kPacketRays];
-    int count = 0;
-    for (; count < kPacketRays; ++count) {
-      uint32_t k = scatter(i * kPacketRays + count);
-      if (k == scatter.n) break;
-      r[count] = begin + k;
-    }
+    int count = int(ScatteredRun(scatter, begin, i, kPacketRays, r));
     Hit hits[kPacketRays];
     ClosestHitsOf(tree, leaf_tris, origin, direction, nullptr, r, count, hits);
     for (int l = 0; l < count; ++l) hit[r[l]] = hits[l];
@@ -98,12 +105,7 @@ void TraceSpawnedPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<CpuBackend>("tracer.trace_spawned", scatter.Size() / kSpawnWindow, [=](int64_t i) {
     uint32_t r[kSpawnWindow];
-    uint32_t count = 0;
-    for (; count < kSpawnWindow; ++count) {
-      uint32_t k = scatter(i * kSpawnWindow + count);
-      if (k == scatter.n) break;
-      r[count] = begin + k;
-    }
+    uint32_t count = ScatteredRun(scatter, begin, i, kSpawnWindow, r);
     InSignPackets(direction, r, count, [&](const uint32_t* packet, int n) {
       Hit hits[kPacketRays];
       ClosestHitsOf(tree, leaf_tris, origin, direction, nullptr, packet, n, hits);

@@ -76,7 +76,7 @@ TEST(Parallel, ExceptionsReachTheCaller) {
 
 TEST(Parallel, CountIfCountsEveryBlock) {
   for (int threads : {1, 2})
-    for (int64_t n : {0, 1, 8191, 8192, 8193, 100003}) {
+    for (int64_t n : {0, 1, 8191, 8192, 8193, 100003, 1000003}) {
       SetThreadCount(threads);
       uint32_t expected = 0;
       for (int64_t i = 0; i < n; ++i) expected += i % 3 == 0 || i == n - 1;
@@ -98,7 +98,7 @@ TEST(Parallel, ParallelForEvenVisitsEveryIndexOnce) {
 }
 
 TEST(Parallel, CompactIndicesKeepsFlaggedInOrder) {
-  for (uint32_t n : {0u, 1u, 7u, 1000u, 65537u}) {
+  for (uint32_t n : {0u, 1u, 7u, 1000u, 65537u, 1000003u}) {
     Rng rng(n);
     std::vector<uint32_t> flags(n), offsets(n + 1), out(n, 0xffffffffu);
     std::vector<uint32_t> expected;
