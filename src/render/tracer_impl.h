@@ -287,17 +287,15 @@ void TraceLevel(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, ui
       TraceSharedOriginPackets(tree, leaf_tris, begin, end, origin, direction, hit);
     else
       TraceSpawnedPackets(tree, leaf_tris, begin, end, origin, direction, hit);
-    return;
+  } else {
+    (void)shared_origin;
+    ParallelFor<B>("tracer.trace", end - begin, [=] SHEER_CPU_GPU(int64_t i) {
+      uint32_t r = begin + uint32_t(i);
+      Hit h;
+      IntersectClosest(tree, leaf_tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
+      hit[r] = h;
+    });
   }
-  RayScatter scatter = MakeRayScatter(end - begin);
-  ParallelFor<B>("tracer.trace", scatter.Size(), [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t k = scatter(i);
-    if (k == scatter.n) return;
-    uint32_t r = begin + k;
-    Hit h;
-    IntersectClosest(tree, leaf_tris, Ray{origin[r], direction[r]}, 0.0f, kInfinity, &h);
-    hit[r] = h;
-  });
 }
 
 // TraceDistances on the CPU: a captured frame's rays in packets of neighbours, as the tracer walks
