@@ -62,11 +62,35 @@ class CpuTeam {
       body(context, 0, n);
       return;
     }
-    n_ = n;
-    even_ = even;
-    body_ = body;
-    context_ = context;
+    Start(Job{n, even, body, 0, nullptr, nullptr, context});
+  }
+
+  void RunPhases(int phases, detail::PhaseItems items, detail::PhaseBody body, void* context) {
+    if (threads_ == 1 || t_in_team || busy_.exchange(true, std::memory_order_acquire)) {
+      for (int p = 0; p < phases; ++p) body(context, p, 0, items(context, p));
+      return;
+    }
+    Start(Job{0, true, nullptr, phases, items, body, context});
+  }
+
+ private:
+  // A loop over [0, n) (range_body), or `phases` passes (phase_items, phase_body).
+  struct Job {
+    int64_t n;
+    bool even;
+    detail::RangeBody range_body;
+    int phases;
+    detail::PhaseItems phase_items;
+    detail::PhaseBody phase_body;
+    void* context;
+  };
+
+  // Hands the job to the workers, takes the caller's share, waits for theirs; rethrows the first exception.
+  void Start(const Job& job) {
+    job_ = job;
     next_.store(0, std::memory_order_relaxed);
+    met_.store(0, std::memory_order_relaxed);
+    failed_.store(false, std::memory_order_relaxed);
     unfinished_.store(threads_ - 1, std::memory_order_relaxed);
     generation_.fetch_add(1);  // seq_cst, before reading sleepers_ (see WorkerLoop)
     if (sleepers_.load() > 0) {
@@ -83,33 +107,69 @@ class CpuTeam {
     if (error) std::rethrow_exception(error);
   }
 
- private:
-  // Thread `index`'s part of the job: its even share, or guided chunks until none are left.
+  // Thread `index`'s part of a loop: its even share, or guided chunks until none are left.
   void Work(int index) {
-    if (even_) {
-      int64_t begin = n_ * index / threads_, end = n_ * (index + 1) / threads_;
-      if (begin < end) body_(context_, begin, end);
+    const Job& job = job_;
+    if (job.even) {
+      int64_t begin = job.n * index / threads_, end = job.n * (index + 1) / threads_;
+      if (begin < end) job.range_body(job.context, begin, end);
       return;
     }
     int64_t begin = next_.load(std::memory_order_relaxed), count;
     for (;;) {
       do {
-        int64_t rest = n_ - begin;
+        int64_t rest = job.n - begin;
         if (rest <= 0) return;
         count = (rest + threads_ - 1) / threads_;
       } while (!next_.compare_exchange_weak(begin, begin + count, std::memory_order_relaxed));
-      body_(context_, begin, begin + count);
+      job.range_body(job.context, begin, begin + count);
       begin = next_.load(std::memory_order_relaxed);
     }
   }
 
-  // Work, the first exception of any thread kept for the caller to throw once every thread is done.
+  // Thread `index`'s part of phased passes: its even share of each, then the meeting of all
+  // threads (met_ counts the arrivals, so the k-th meeting is over at threads * k). A phase of
+  // no items has no meeting, as every thread sees. After an exception the phases run empty.
+  void WorkPhases(int index) {
+    const Job& job = job_;
+    int64_t meetings = 0;
+    for (int p = 0; p < job.phases; ++p) {
+      int64_t n = job.phase_items(job.context, p);
+      if (n <= 0) continue;
+      int64_t begin = n * index / threads_, end = n * (index + 1) / threads_;
+      if (begin < end && !failed_.load(std::memory_order_relaxed)) {
+        try {
+          job.phase_body(job.context, p, begin, end);
+        } catch (...) {
+          KeepError();
+        }
+      }
+      met_.fetch_add(1, std::memory_order_acq_rel);
+      int64_t all = threads_ * ++meetings;
+      for (int spin = 0; met_.load(std::memory_order_acquire) < all; ++spin) {
+        CpuRelax();
+        // More threads than cores, or cores shared with other programs: let the late ones run
+        if (spin >= (spin_.count() == 0 ? 64 : 4096)) std::this_thread::yield();
+      }
+    }
+  }
+
+  void KeepError() {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    if (!error_) error_ = std::current_exception();
+    failed_.store(true, std::memory_order_relaxed);
+  }
+
+  // Work or WorkPhases, the first exception of any thread kept for the caller to throw once every
+  // thread is done.
   void WorkKeepingErrors(int index) {
     try {
-      Work(index);
+      if (job_.phases > 0)
+        WorkPhases(index);
+      else
+        Work(index);
     } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex_);
-      if (!error_) error_ = std::current_exception();
+      KeepError();
     }
   }
 
@@ -141,12 +201,10 @@ class CpuTeam {
   const int threads_;
   const std::chrono::microseconds spin_;  // SpinBeforeSleep
   std::vector<std::thread> workers_;
-  // The job, written by the caller before generation_ moves
-  int64_t n_ = 0;
-  bool even_ = false;
-  detail::RangeBody body_ = nullptr;
-  void* context_ = nullptr;
+  Job job_{};                                 // written by the caller before generation_ moves
   alignas(64) std::atomic<int64_t> next_{0};  // guided: the first index not handed out
+  alignas(64) std::atomic<int64_t> met_{0};   // phases: arrivals at the meetings so far
+  std::atomic<bool> failed_{false};           // phases: an exception was kept
   alignas(64) std::atomic<uint64_t> generation_{0};
   alignas(64) std::atomic<int> unfinished_{0};  // workers still in the job
   std::atomic<int> sleepers_{0};
@@ -171,6 +229,9 @@ CpuTeam& Team() {
 
 namespace detail {
 void RunOnCpuTeam(int64_t n, bool even, RangeBody body, void* context) { Team().Run(n, even, body, context); }
+void RunPhasesOnCpuTeam(int phases, PhaseItems items, PhaseBody body, void* context) {
+  Team().RunPhases(phases, items, body, context);
+}
 }  // namespace detail
 
 int SetThreadCount(int threads) {

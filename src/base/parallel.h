@@ -46,6 +46,11 @@ namespace detail {
 // from inside a team's work, or while another thread's call runs, runs on its own thread.
 using RangeBody = void (*)(void* context, int64_t begin, int64_t end);
 void RunOnCpuTeam(int64_t n, bool even, RangeBody body, void* context);
+// One team job of `phases` passes in order: pass p covers [0, items(context, p)) (which must not
+// throw), one even share per thread, and every thread waits for the others after each pass.
+using PhaseItems = int64_t (*)(void* context, int phase);
+using PhaseBody = void (*)(void* context, int phase, int64_t begin, int64_t end);
+void RunPhasesOnCpuTeam(int phases, PhaseItems items, PhaseBody body, void* context);
 
 template <class F>
 void RunRange(void* context, int64_t begin, int64_t end) {
@@ -74,8 +79,8 @@ void ParallelFor(const char* description, int64_t n, F f, int64_t team_from = 2)
   }
 }
 
-// ParallelFor for items of equal cost in a loop run hundreds of times a frame (the cloth's
-// substeps), or in passes that read what the pass before wrote (the kd-tree's large stage): on
+// ParallelFor for items of equal cost in a loop run many times a frame, or in passes that read
+// what the pass before wrote (the kd-tree's large stage): on
 // the CPU one even share of [0, n) per thread, the same share every call, since handing out
 // guided chunks costs more there than any imbalance, and sends the data to the other core.
 template <class B, class F>
@@ -85,6 +90,25 @@ void ParallelForEven(const char* description, int64_t n, F f) {
   } else {
     ParallelFor<B>(description, n, f);
   }
+}
+
+// ParallelForEven over passes that each read what the one before wrote: for p in [0, phases) in
+// order, f(p, i) for i in [0, items(p)). On the CPU it is one team job in which the threads meet
+// after each pass (a phase of no items has no meeting): starting a job per pass sends the job and
+// its arguments to the other core each time (0.05-0.2 us a cache line, as measured), a meeting only
+// its arrival (the cloth's ~320 passes a step). CPU only: a GPU runs a pass per launch.
+template <class Items, class F>
+void CpuPhases(int phases, Items items, F f) {
+  struct Context {
+    Items& items;
+    F& f;
+  } context{items, f};
+  auto count = [](void* c, int p) -> int64_t { return static_cast<Context*>(c)->items(p); };
+  auto body = [](void* c, int p, int64_t begin, int64_t end) {
+    F& work = static_cast<Context*>(c)->f;
+    for (int64_t i = begin; i < end; ++i) work(p, i);
+  };
+  detail::RunPhasesOnCpuTeam(phases, count, body, &context);
 }
 
 // Sets the number of CPU worker threads (0: all cores). Returns the count now in use.

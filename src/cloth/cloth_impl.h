@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "base/error.h"
 #include "cloth/cloth.h"
@@ -313,18 +314,13 @@ SHEER_CPU_GPU SHEER_INLINE void CellForces(const ClothConfig& g, const Vec3* x, 
 // lanes, each lane with CellForces' float operations in the scalar order.
 void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r);
 
-// Every cell's CellForces: by rows of cells on the CPU, one cell per work item on a GPU.
+// Every cell's CellForces, one cell per work item (a GPU's; the CPU takes rows, CpuPhaseWork).
 template <class B>
 void AerodynamicForces(const ClothConfig g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force) {
-  if constexpr (B::kKind == BackendKind::kCpu) {
-    ParallelForEven<B>("cloth.aerodynamics", g.ny - 1,
-                       [=](int64_t r) { LaneCellForcesRow(g, x, v, air_speed, force, int(r)); });
-  } else {
-    ParallelForEven<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
-      int cell = int(i), r = int(g.by_cells.Quotient(uint32_t(cell)));
-      CellForces(g, x, v, air_speed, force, cell - r * (g.nx - 1), r);
-    });
-  }
+  ParallelForEven<B>("cloth.aerodynamics", int64_t(g.nx - 1) * (g.ny - 1), [=] SHEER_CPU_GPU(int64_t i) {
+    int cell = int(i), r = int(g.by_cells.Quotient(uint32_t(cell)));
+    CellForces(g, x, v, air_speed, force, cell - r * (g.nx - 1), r);
+  });
 }
 
 // Predicts row r's particles, gathering their forces first where the aerodynamics were just updated.
@@ -380,59 +376,162 @@ SHEER_CPU_GPU SHEER_INLINE void SolveRowItem(const ClothConfig& g, const ClothSt
       free_runs.Run(s.x, e, e.dc + e.dr * g.nx, a, e.c_step, count);
       continue;
     }
+    if (e.dr == 0 && !g.sliding_rings) continue;  // both ends pinned to the rod: neither moves
     for (int j = 0; j < count; ++j, a += e.c_step) SolveRodDistance(g, s.x, e, a);
   }
 }
+
+// A pass's work items (SolveRowItem): runs of p.run constraints, `runs` per row.
+SHEER_CPU_GPU inline int RunsPerRow(const ColourPass& p) { return (p.colour[0].nc + p.run - 1) / p.run; }
+SHEER_CPU_GPU inline int64_t PassItems(const ColourPass& p) { return int64_t(p.colour[0].nr) * RunsPerRow(p); }
 
 // One pass of distance constraints (ColourPass). A pass with kPredict must cover every row in
 // whole rows.
 template <class B>
 void SolvePass(const ClothConfig g, const ClothState s, const ColourPass p, uint32_t extra) {
-  const EdgeColour& first = p.colour[0];
-  int runs = (first.nc + p.run - 1) / p.run;
-  ParallelForEven<B>("cloth.distance_rows", int64_t(first.nr) * runs,
+  int runs = RunsPerRow(p);
+  ParallelForEven<B>("cloth.distance_rows", PassItems(p),
                      [=] SHEER_CPU_GPU(int64_t i) { SolveRowItem(g, s, p, extra, int(i), runs, PassRuns<B>{}); });
 }
 
-// Predict every particle (where the first solver pass does not), after gathering the forces
-// when the aerodynamics have just been updated.
+// Particle i's prediction, after gathering its force when the aerodynamics have just been updated.
+SHEER_CPU_GPU SHEER_INLINE void PredictIndex(const ClothConfig& g, const ClothState& s, int64_t i, bool gather) {
+  int c, r;
+  g.Particle(i, &c, &r);
+  if (gather) s.force[i] = GatherForce(g, s.triangle_force, c, r);
+  PredictParticle(g, s, int(i), r);
+}
+
+// Predict every particle (where the first solver pass does not).
 template <class B>
 void Predict(const ClothConfig g, const ClothState s, bool gather) {
-  ParallelForEven<B>("cloth.predict", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-    int c, r;
-    g.Particle(i, &c, &r);
-    if (gather) s.force[i] = GatherForce(g, s.triangle_force, c, r);
-    PredictParticle(g, s, int(i), r);
-  });
+  ParallelForEven<B>("cloth.predict", int64_t(g.nx) * g.ny,
+                     [=] SHEER_CPU_GPU(int64_t i) { PredictIndex(g, s, i, gather); });
 }
 
 // Sliding rings: the first ring is anchored at the rod's start; the others stay on the rod, in
-// order, at least a quarter of the rest spacing apart. One sequential sweep (a single thread).
+// order, at least a quarter of the rest spacing apart. One sequential sweep.
+SHEER_CPU_GPU inline void SlideRingsAlongTheRod(const ClothConfig& g, Vec3* x) {
+  float gap = 0.25f * g.dx, rod_end = g.rod_start.x + g.rod_length;
+  x[0] = g.rod_start;
+  for (int c = 1; c < g.nx; ++c) {
+    float lo = x[c - 1].x + gap, hi = rod_end - (g.nx - 1 - c) * gap;
+    x[c] = Vec3(Clamp(x[c].x, lo, hi), g.rod_start.y, g.rod_start.z);
+  }
+}
+
 template <class B>
 void SlideRings(const ClothConfig g, Vec3* x) {
-  ParallelFor<B>("cloth.rings", 1, [=] SHEER_CPU_GPU(int64_t) {
-    float gap = 0.25f * g.dx, rod_end = g.rod_start.x + g.rod_length;
-    x[0] = g.rod_start;
-    for (int c = 1; c < g.nx; ++c) {
-      float lo = x[c - 1].x + gap, hi = rod_end - (g.nx - 1 - c) * gap;
-      x[c] = Vec3(Clamp(x[c].x, lo, hi), g.rod_start.y, g.rod_start.z);
-    }
+  ParallelFor<B>("cloth.rings", 1, [=] SHEER_CPU_GPU(int64_t) { SlideRingsAlongTheRod(g, x); });
+}
+
+// Finish every particle, one per work item (a GPU's; the CPU takes rows, CpuPhaseWork).
+template <class B>
+void Finish(const ClothConfig g, const ClothState s) {
+  ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
+    int c, r;
+    g.Particle(i, &c, &r);
+    FinishParticle(g, s, int(i), c, r);
   });
 }
 
-// Finish every particle: by rows on the CPU, one particle per work item on a GPU.
+// One pass of a step over the curtain, which reads what the pass before wrote.
+struct Phase {
+  enum Kind { kAerodynamics, kPredict, kSolve, kRings, kFinish };
+  Kind kind = kFinish;
+  int pass = 0;        // kSolve: which ColourPass
+  uint32_t extra = 0;  // kSolve: kPredict and kGather; kPredict: kGather
+};
+
+// A step's passes in order, substep by substep: the aerodynamic forces every
+// kAerodynamicsInterval substeps; the prediction, unless the first constraint pass predicts
+// (fused); the constraint passes; the rings where they slide; the finish.
+inline std::vector<Phase> StepPhases(const ClothConfig& g, int pass_count, bool fuse) {
+  std::vector<Phase> phases;
+  for (int step = 0; step < g.substeps; ++step) {
+    bool aerodynamics = step % kAerodynamicsInterval == 0;
+    uint32_t gather = aerodynamics ? kGather : 0;
+    if (aerodynamics) phases.push_back({Phase::kAerodynamics});
+    if (!fuse) phases.push_back({Phase::kPredict, 0, gather});
+    for (int p = 0; p < pass_count; ++p) phases.push_back({Phase::kSolve, p, p == 0 && fuse ? kPredict | gather : 0});
+    if (g.sliding_rings) phases.push_back({Phase::kRings});
+    phases.push_back({Phase::kFinish});
+  }
+  return phases;
+}
+
+// A phase on a GPU: one kernel, one work item per particle, cell or run of constraints.
 template <class B>
-void Finish(const ClothConfig g, const ClothState s) {
-  if constexpr (B::kKind == BackendKind::kCpu) {
-    ParallelForEven<B>("cloth.finish", g.ny, [=](int64_t r) { LaneFinishRow(g, s, int(r)); });
-  } else {
-    ParallelForEven<B>("cloth.finish", int64_t(g.nx) * g.ny, [=] SHEER_CPU_GPU(int64_t i) {
-      int c, r;
-      g.Particle(i, &c, &r);
-      FinishParticle(g, s, int(i), c, r);
-    });
+void RunPhase(const ClothConfig& g, const ClothState& s, const ColourPass* passes, const float* air_speed,
+              Vec3* triangle_force, const Phase& phase) {
+  switch (phase.kind) {
+    case Phase::kAerodynamics:
+      AerodynamicForces<B>(g, s.x, s.v, air_speed, triangle_force);
+      break;
+    case Phase::kPredict:
+      Predict<B>(g, s, (phase.extra & kGather) != 0);
+      break;
+    case Phase::kSolve:
+      SolvePass<B>(g, s, passes[phase.pass], phase.extra);
+      break;
+    case Phase::kRings:
+      SlideRings<B>(g, s.x);
+      break;
+    case Phase::kFinish:
+      Finish<B>(g, s);
+      break;
   }
 }
+
+// The phases on the CPU (CpuPhases, one team job a step): rows of cells, particles and
+// constraints in lanes (lanes.cpp), each thread the same share of rows from pass to pass.
+struct CpuPhaseWork {
+  ClothConfig g;
+  ClothState s;
+  const ColourPass* passes;
+  const Phase* phases;
+  const float* air_speed;
+  Vec3* triangle_force;
+
+  int64_t Items(int p) const {
+    const Phase& phase = phases[p];
+    switch (phase.kind) {
+      case Phase::kAerodynamics:
+        return g.ny - 1;
+      case Phase::kPredict:
+        return int64_t(g.nx) * g.ny;
+      case Phase::kSolve:
+        return PassItems(passes[phase.pass]);
+      case Phase::kRings:
+        return 1;
+      case Phase::kFinish:
+        return g.ny;
+    }
+    return 0;
+  }
+  void operator()(int p, int64_t i) const {
+    const Phase& phase = phases[p];
+    switch (phase.kind) {
+      case Phase::kAerodynamics:
+        LaneCellForcesRow(g, s.x, s.v, air_speed, triangle_force, int(i));
+        break;
+      case Phase::kPredict:
+        PredictIndex(g, s, i, (phase.extra & kGather) != 0);
+        break;
+      case Phase::kSolve: {
+        const ColourPass& pass = passes[phase.pass];
+        SolveRowItem(g, s, pass, phase.extra, int(i), RunsPerRow(pass), LaneFreeRuns{});
+        break;
+      }
+      case Phase::kRings:
+        SlideRingsAlongTheRod(g, s.x);
+        break;
+      case Phase::kFinish:
+        LaneFinishRow(g, s, int(i));
+        break;
+    }
+  }
+};
 
 // Smooth vertex normals: the area-weighted sum of the adjacent triangles' normals, per vertex.
 template <class B>
@@ -612,20 +711,15 @@ void ClothSimulation<B>::Advance() {
   s.h = h;
   s.inv_h = 1 / h;
   s.keep = cloth::Larger(0.0f, 1 - g.damping * h);
-  // Fused, the first pass (stretch along the rod, every row) predicts
   float* air_speed = Data(air_speed_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
-  for (int step = 0; step < g.substeps; ++step) {
-    bool aerodynamics = step % kAerodynamicsInterval == 0;
-    if (aerodynamics) cloth::AerodynamicForces<B>(g, s.x, s.v, air_speed, Data(triangle_force_));
-    if (!fuse) cloth::Predict<B>(g, s, aerodynamics);
-    for (int p = 0; p < pass_count; ++p) {
-      uint32_t extra = 0;
-      if (p == 0 && fuse) extra |= cloth::kPredict | (aerodynamics ? cloth::kGather : 0);
-      cloth::SolvePass<B>(g, s, passes[p], extra);
-    }
-    if (g.sliding_rings) cloth::SlideRings<B>(g, s.x);
-    cloth::Finish<B>(g, s);
+  std::vector<cloth::Phase> phases = cloth::StepPhases(g, pass_count, fuse);
+  if constexpr (B::kKind == BackendKind::kCpu) {
+    cloth::CpuPhaseWork work{g, s, passes, phases.data(), air_speed, Data(triangle_force_)};
+    CpuPhases(
+        int(phases.size()), [&](int p) { return work.Items(p); }, work);
+  } else {
+    for (const cloth::Phase& phase : phases) cloth::RunPhase<B>(g, s, passes, air_speed, Data(triangle_force_), phase);
   }
   ++steps_;
 }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -94,6 +95,48 @@ TEST(Parallel, ParallelForEvenVisitsEveryIndexOnce) {
       ParallelForEven<CpuBackend>("test.visit_even", n, [=](int64_t i) { p[i] += 1; });
       for (int i = 0; i < n; ++i) ASSERT_EQ(visits[size_t(i)], 1) << "index " << i << " of " << n;
     }
+  SetThreadCount(0);
+}
+
+// Every pass of CpuPhases sees all that the pass before wrote, on whichever thread: pass p writes
+// p + 1 to every item, and each item first reads an item far from its own, which holds the last
+// pass's value (or this pass's, where it came first).
+// Passes of no items and a throw from either end of a pass, on 1, 2, 3 and 8 threads, and nested.
+TEST(Parallel, CpuPhasesRunInOrderAndSeeThePassBefore) {
+  for (int threads : {1, 2, 3, 8}) {
+    SetThreadCount(threads);
+    const int64_t n = 6400;
+    const int phases = 300;
+    std::vector<int> value(n, 0), visits(n, 0);
+    std::atomic<int> stale{0};
+    auto items = [&](int p) -> int64_t { return p % 7 == 3 ? 0 : n; };
+    CpuPhases(phases, items, [&](int p, int64_t i) {
+      int before = value[size_t((i * 7919 + n / 2) % n)], last = p - 1;
+      while (last >= 0 && items(last) == 0) --last;
+      if (before != last + 1 && before != p + 1) stale++;
+      value[size_t(i)] = p + 1;
+      visits[size_t(i)]++;
+    });
+    EXPECT_EQ(stale.load(), 0) << threads << " threads";
+    int full = 0;
+    for (int p = 0; p < phases; ++p) full += items(p) > 0;
+    for (int64_t i = 0; i < n; ++i) ASSERT_EQ(visits[size_t(i)], full) << "item " << i << ", " << threads << " threads";
+    for (int64_t throwing : {int64_t(0), n - 1})
+      EXPECT_THROW(CpuPhases(
+                       8, [&](int) { return n; },
+                       [&](int p, int64_t i) {
+                         if (p == 5 && i == throwing) throw std::runtime_error("item");
+                       }),
+                   std::runtime_error);
+  }
+  SetThreadCount(2);
+  std::vector<int> nested(64 * 100, 0);
+  int* q = nested.data();
+  ParallelFor<CpuBackend>("test.outer", 64, [=](int64_t o) {
+    CpuPhases(
+        3, [](int) { return int64_t(100); }, [=](int, int64_t i) { q[o * 100 + i]++; });
+  });
+  for (int v : nested) ASSERT_EQ(v, 3);
   SetThreadCount(0);
 }
 
