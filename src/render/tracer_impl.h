@@ -407,23 +407,23 @@ void ShadeHits(const ShadingScene& scene, const KdTreeView& tree, const Triangle
   });
 }
 
-// Step 6 for a level above 0: its rays come in parent order, so each pixel's rays form one run;
-// the runs are summed in order and added to the pixel (deterministic, no atomics).
+// Step 6 for a level above 0: its rays come in parent order, so each pixel's rays form one run,
+// summed in order and added to the pixel by the block of kResolveBlock rays it starts in (a run
+// may go on past the block's end; deterministic, no atomics).
+constexpr uint32_t kResolveBlock = 64;
+
 template <class B>
-void ResolveLevel(uint32_t begin, uint32_t end, const uint32_t* pixel, const Vec3* radiance, uint32_t* run_flags,
-                  uint32_t* run_offsets, uint32_t* run_start, Vec3* accum) {
-  uint32_t n = end - begin;
-  ParallelFor<B>("tracer.run_heads", n, [=] SHEER_CPU_GPU(int64_t i) {
-    uint32_t r = begin + uint32_t(i);
-    run_flags[i] = (i == 0 || pixel[r] != pixel[r - 1]) ? 1u : 0u;
-  });
-  uint32_t runs = CompactIndices<B>(run_flags, n, run_offsets, run_start);
-  ParallelFor<B>("tracer.resolve", runs, [=] SHEER_CPU_GPU(int64_t k) {
-    uint32_t first = begin + run_start[k];
-    uint32_t last = k + 1 < int64_t(runs) ? begin + run_start[k + 1] : end;
-    Vec3 sum;
-    for (uint32_t r = first; r < last; ++r) sum += radiance[r];
-    accum[pixel[first]] += sum;
+void ResolveLevel(uint32_t begin, uint32_t end, const uint32_t* pixel, const Vec3* radiance, Vec3* accum) {
+  uint32_t blocks = (end - begin + kResolveBlock - 1) / kResolveBlock;
+  ParallelFor<B>("tracer.resolve", blocks, [=] SHEER_CPU_GPU(int64_t b) {
+    uint32_t r = begin + uint32_t(b) * kResolveBlock, block_end = r + kResolveBlock < end ? r + kResolveBlock : end;
+    while (r < block_end && r > begin && pixel[r] == pixel[r - 1]) ++r;  // the block before's run
+    while (r < block_end) {
+      uint32_t p = pixel[r];
+      Vec3 sum;
+      for (; r < end && pixel[r] == p; ++r) sum += radiance[r];
+      accum[p] += sum;
+    }
   });
 }
 
@@ -562,14 +562,8 @@ bool Tracer<B>::TraceTile(const KdTreeView& tree, const TriangleView& tris, cons
   Vec3* accum = Data(accum_);
   const Vec3* radiance = Data(radiance_);
   ResolveCameraLevel<B>(pixel_count, Data(pixel_), radiance, accum);
-  if (spawn_flags_.size() < total) {
-    spawn_flags_.resize(total);
-    spawn_offsets_.resize(total + 1);
-    spawn_index_.resize(total);
-  }
   for (size_t level = 1; level + 1 < level_begin_.size(); ++level)
-    ResolveLevel<B>(level_begin_[level], level_begin_[level + 1], Data(pixel_), radiance, Data(spawn_flags_),
-                    Data(spawn_offsets_), Data(spawn_index_), accum);
+    ResolveLevel<B>(level_begin_[level], level_begin_[level + 1], Data(pixel_), radiance, accum);
   auto t3 = Clock::now();
 
   timings.trace_ms += ms(t0, t1);
