@@ -106,8 +106,8 @@ endif()
 # multiply-adds where a target pragma brings them in (AVX-512 has them).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/packet.cpp ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx2.cpp
                             ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-# So does the small stage's sweep in AVX-512 lanes (sweep.h).
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# So do the Zhou build's AVX-512 lanes (zhou_lanes.h).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/zhou_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 sheer_stage(cloth sheer_scene)
 sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 

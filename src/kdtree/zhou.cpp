@@ -7,7 +7,7 @@ template class ZhouBuilder<CpuBackend>;
 
 namespace zhou {
 
-bool SweepPlanesInLanes() {
+bool ZhouLoopsInLanes() {
 #if defined(__x86_64__) && defined(__GNUC__)
   static const bool lanes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
                             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512vpopcntdq");
@@ -19,12 +19,22 @@ bool SweepPlanesInLanes() {
 
 void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best) {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (SweepPlanesInLanes()) {
+  if (ZhouLoopsInLanes()) {
     SweepPlanesAvx512(a, begin, end, best);
     return;
   }
 #endif
   SweepPlanes(a, begin, end, best);
+}
+
+void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (ZhouLoopsInLanes()) {
+    TallyBinsAvx512(p, boxes, begin, end, t);
+    return;
+  }
+#endif
+  TallyBins(p, boxes, begin, end, t);
 }
 
 }  // namespace zhou

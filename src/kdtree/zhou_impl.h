@@ -12,7 +12,7 @@
 #include "base/error.h"
 #include "kdtree/clip.h"
 #include "kdtree/kdtree.h"
-#include "kdtree/sweep.h"
+#include "kdtree/zhou_lanes.h"
 
 namespace sheer {
 
@@ -136,29 +136,9 @@ SHEER_CPU_GPU inline LargeSplit EmptySpaceCut(const Aabb& tight, const Aabb& cel
   return r;
 }
 
-// Binned SAH of a large node over the three axes: the triangles below and above each of
-// kLargeBins - 1 planes evenly spaced over each axis of the tight box; the middle plane is the
-// spatial median.
-constexpr int kLargeBins = 32;
-constexpr int kLargePlanes = kLargeBins - 1;
-constexpr int kMedianPlane = kLargeBins / 2 - 1;
-
 SHEER_CPU_GPU inline float BinPlane(const Aabb& tight, int axis, int q) {
   if (q == kMedianPlane) return 0.5f * (tight.lo[axis] + tight.hi[axis]);
   return tight.lo[axis] + (tight.hi[axis] - tight.lo[axis]) * (float(q + 1) / float(kLargeBins));
-}
-
-// The number of a large node's planes below x (or, with or_equal, at or below x), as the split
-// classifies: the plane nearest x, found from x's offset f in bin widths above the tight box's low
-// face, decides (its neighbours are half a bin away or more, far beyond the rounding of f), so a
-// box ending on a plane, as a grid's do, counts on its side. `planes` holds the kLargePlanes
-// planes between the sentinels -inf and +inf.
-SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float f, float x, bool or_equal) {
-  float g = f + 0.5f;
-  int n = !(g > 0) ? 0 : g < float(kLargeBins) ? int(g) : kLargeBins;
-  // Branch free (whether x is above its nearest plane is a coin toss)
-  float p = planes[n];
-  return n - 1 + int(or_equal ? p <= x : p < x);
 }
 
 struct BinCounts {
@@ -171,6 +151,27 @@ struct BinCounts {
         above[a][q] += o.above[a][q];
       }
   }
+};
+
+SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, SweepBest* best);
+
+// The large stage's tally and the small stage's sweep as each backend runs them (zhou_lanes.h): on
+// the CPU in lanes where it can.
+template <class B>
+struct BuildLoops {
+  SHEER_CPU_GPU static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+    TallyBins(p, boxes, begin, end, t);
+  }
+  SHEER_CPU_GPU static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) {
+    SweepPlanes(a, begin, end, best);
+  }
+};
+template <>
+struct BuildLoops<CpuBackend> {
+  static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+    TallyBinsCpu(p, boxes, begin, end, t);
+  }
+  static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) { SweepPlanesCpu(a, begin, end, best); }
 };
 
 // Relative slack of the small stage's lower bounds of the SAH cost (well above float rounding).
@@ -370,30 +371,24 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     if (EmptySpaceCut(tight, act_cell[i]).cut != 0) return;
     // Per reference and axis, the first plane it is below of and the first it is not above of,
     // then prefix sums over those counts
-    uint32_t first_below[3][kLargeBins] = {}, first_not_above[3][kLargeBins] = {};
-    float planes[3][kLargeBins + 1], bin_scale[3];
+    BinPlanes planes;
     for (int a = 0; a < 3; ++a) {
-      planes[a][0] = -kInfinity;
-      for (int q = 0; q < kLargePlanes; ++q) planes[a][q + 1] = BinPlane(tight, a, q);
-      planes[a][kLargeBins] = kInfinity;
-      bin_scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
+      planes.planes[a][0] = -kInfinity;
+      for (int q = 0; q < kLargePlanes; ++q) planes.planes[a][q + 1] = BinPlane(tight, a, q);
+      planes.planes[a][kLargeBins] = kInfinity;
+      planes.lo[a] = tight.lo[a];
+      planes.scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
     }
     uint32_t begin, end;
     ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
-    for (uint32_t k = begin; k < end; ++k) {
-      Aabb b = ref_box[k];
-      for (int a = 0; a < 3; ++a) {
-        float lo = b.lo[a], hi = b.hi[a];
-        ++first_below[a][PlanesBelow(planes[a], (lo - tight.lo[a]) * bin_scale[a], lo, lo != hi)];
-        ++first_not_above[a][PlanesBelow(planes[a], (hi - tight.lo[a]) * bin_scale[a], hi, false)];
-      }
-    }
+    BinTally tally = {};
+    BuildLoops<B>::Tally(planes, ref_box, begin, end, &tally);
     BinCounts& counts = chunk_bins[c];
     for (int a = 0; a < 3; ++a) {
       uint32_t below = 0, above = end - begin;
       for (int q = 0; q < kLargePlanes; ++q) {
-        below += first_below[a][q];
-        above -= first_not_above[a][q];
+        below += tally.first_below[a][q];
+        above -= tally.first_not_above[a][q];
         counts.below[a][q] = below;
         counts.above[a][q] = above;
       }
@@ -699,18 +694,6 @@ SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, Sw
   }
 }
 
-// The sweep each backend runs: on the CPU in lanes where it can.
-template <class B>
-struct SmallSweep {
-  SHEER_CPU_GPU static void Planes(const SweepAxis& a, int begin, int end, SweepBest* best) {
-    SweepPlanes(a, begin, end, best);
-  }
-};
-template <>
-struct SmallSweep<CpuBackend> {
-  static void Planes(const SweepAxis& a, int begin, int end, SweepBest* best) { SweepPlanesCpu(a, begin, end, best); }
-};
-
 // Small-node stage: per small root, the exact SAH (Eq. 6) over the 6 box planes of its triangles,
 // with 64-bit triangle masks; each subtree is written in preorder into the root's slot.
 template <class B>
@@ -894,7 +877,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             SweepAxis sweep{cand_pos + c, cand_below + c, cand_above + c, cand_owner + c, plain,      lo,
                             hi,           face,           perimeter,      inv_area,       bound_scale};
             SweepBest found{best, -1, 0, 0};
-            SmallSweep<B>::Planes(sweep, it.range[axis][0], it.range[axis][1], &found);
+            BuildLoops<B>::Sweep(sweep, it.range[axis][0], it.range[axis][1], &found);
             if (found.k >= 0) {
               best = found.cost;
               best_axis = axis;

@@ -1,5 +1,6 @@
-// The small-node stage's sweep (kdtree/sweep.h): eight planes at a time in AVX-512 lanes gives the
-// scalar sweep's best plane, cost, index and counts bit for bit.
+// The Zhou build's loops in AVX-512 lanes (kdtree/zhou_lanes.h) give the scalar loops' results bit
+// for bit: the small stage's sweep (eight planes at a time: best plane, cost, index and counts) and
+// the large stage's tally of a chunk's boxes (sixteen at a time: every count).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -65,7 +66,7 @@ SweepCase MakeCase(Rng& rng) {
 }
 
 TEST(SmallSweep, LanesGiveTheScalarSweepBitForBit) {
-  if (!SweepPlanesInLanes()) GTEST_SKIP() << "this CPU has no AVX-512 popcount: the CPU sweeps one plane at a time";
+  if (!ZhouLoopsInLanes()) GTEST_SKIP() << "this CPU has no AVX-512 popcount: the CPU sweeps one plane at a time";
   Rng rng(2024);
   int found = 0, none = 0, mismatches = 0;
   for (int trial = 0; trial < 4000; ++trial) {
@@ -87,6 +88,55 @@ TEST(SmallSweep, LanesGiveTheScalarSweepBitForBit) {
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(found, 500) << "too few sweeps found a plane";
   EXPECT_GT(none, 100) << "too few sweeps found none";
+}
+
+// A large node's planes over a tight box and a chunk of boxes: on a grid of the bin width (faces on
+// the planes, as a curtain's are), flat ones, boxes reaching beyond the tight box, and a flat
+// tight axis (no bins). (The build never sees a NaN: the scene loader rejects such vertices.)
+TEST(LargeBins, LanesGiveTheScalarTallyBitForBit) {
+  if (!ZhouLoopsInLanes()) GTEST_SKIP() << "this CPU has no AVX-512: the CPU tallies one box at a time";
+  Rng rng(2008);
+  int mismatches = 0, on_planes = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Aabb tight;
+    for (int a = 0; a < 3; ++a) {
+      float lo = rng.Uniform() * 4 - 2, extent = rng.Uniform() < 0.1f ? 0.0f : 0.01f + rng.Uniform() * 3;
+      tight.lo[a] = lo;
+      tight.hi[a] = lo + extent;
+    }
+    BinPlanes planes;
+    for (int a = 0; a < 3; ++a) {
+      planes.planes[a][0] = -kInfinity;
+      for (int q = 0; q < kLargePlanes; ++q) planes.planes[a][q + 1] = BinPlane(tight, a, q);
+      planes.planes[a][kLargeBins] = kInfinity;
+      planes.lo[a] = tight.lo[a];
+      planes.scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
+    }
+    std::vector<Aabb> boxes(rng.NextU32() % 80);
+    for (Aabb& b : boxes)
+      for (int a = 0; a < 3; ++a) {
+        float lo, hi;
+        if (rng.Uniform() < 0.5f) {  // faces on the planes
+          lo = planes.planes[a][1 + rng.NextU32() % kLargePlanes];
+          hi = rng.Uniform() < 0.3f ? lo : planes.planes[a][1 + rng.NextU32() % kLargePlanes];
+          ++on_planes;
+        } else {
+          float extent = tight.hi[a] - tight.lo[a];
+          lo = tight.lo[a] + extent * (rng.Uniform() * 1.2f - 0.1f);
+          hi = lo + (rng.Uniform() < 0.2f ? 0.0f : extent * rng.Uniform() * 0.3f);
+        }
+        b.lo[a] = std::min(lo, hi);
+        b.hi[a] = std::max(lo, hi);
+      }
+    uint32_t begin = boxes.empty() ? 0 : rng.NextU32() % uint32_t(boxes.size());
+    BinTally scalar = {}, lanes = {};
+    TallyBins(planes, boxes.data(), begin, uint32_t(boxes.size()), &scalar);
+    TallyBinsAvx512(planes, boxes.data(), begin, uint32_t(boxes.size()), &lanes);
+    if (std::memcmp(&scalar, &lanes, sizeof(BinTally)) != 0 && mismatches++ == 0)
+      ADD_FAILURE() << "trial " << trial << ": " << boxes.size() - begin << " boxes tally differently";
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(on_planes, 100000) << "too few faces on the planes";
 }
 
 }  // namespace

@@ -1,0 +1,119 @@
+// The Zhou build's loops in AVX-512 lanes (zhou_lanes.h). The sweep: eight planes at a time,
+// each plane's counts by the vector popcount, its area terms, lower bound and cost with the scalar
+// sweep's float operations in the same order (this unit is built without fused multiply-adds),
+// then the planes taken in order as the scalar sweep takes them: stop at the first whose bound
+// reaches the best, keep each owned plane that beats it. The tally: sixteen boxes at a time, each
+// lane's nearest plane and side test as PlanesBelow computes them, then the counts one by one.
+#include "kdtree/zhou_lanes.h"
+
+#include "kdtree/kdtree.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f,avx512dq,avx512vl,avx512vpopcntdq"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq,avx512vl,avx512vpopcntdq")
+#endif
+
+namespace sheer {
+namespace zhou {
+
+void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best) {
+  const __m512i plain = _mm512_set1_epi64(int64_t(a.plain));
+  const __m256 two = _mm256_set1_ps(2.0f), lo = _mm256_set1_ps(a.lo), hi = _mm256_set1_ps(a.hi);
+  const __m256 face = _mm256_set1_ps(a.face), perimeter = _mm256_set1_ps(a.perimeter);
+  const __m256 traversal = _mm256_set1_ps(kTraversalCost), intersect = _mm256_set1_ps(kIntersectCost);
+  const __m256 inv_area = _mm256_set1_ps(a.inv_area), bound_scale = _mm256_set1_ps(a.bound);
+  for (int k = begin; k < end; k += 8) {
+    int n = end - k < 8 ? end - k : 8;
+    __mmask8 m = __mmask8((1u << n) - 1);
+    __m512i below = _mm512_and_si512(_mm512_maskz_loadu_epi64(m, a.below + k), plain);
+    __m512i above = _mm512_and_si512(_mm512_maskz_loadu_epi64(m, a.above + k), plain);
+    __mmask8 owned = _mm512_mask_test_epi64_mask(m, _mm512_maskz_loadu_epi64(m, a.owner + k), plain);
+    __m512i nb = _mm512_popcnt_epi64(below), na = _mm512_popcnt_epi64(above);
+    __m256 nbf = _mm512_cvtepi64_ps(nb), naf = _mm512_cvtepi64_ps(na);
+    __m256 s = _mm256_maskz_loadu_ps(m, a.pos + k);
+    // 2 (face + perimeter (s - lo)), and the same above
+    __m256 area_below = _mm256_mul_ps(two, _mm256_add_ps(face, _mm256_mul_ps(perimeter, _mm256_sub_ps(s, lo))));
+    __m256 area_above = _mm256_mul_ps(two, _mm256_add_ps(face, _mm256_mul_ps(perimeter, _mm256_sub_ps(hi, s))));
+    __m256 nb_area = _mm256_mul_ps(nbf, area_below);
+    __m256 bound = _mm256_add_ps(traversal, _mm256_mul_ps(nb_area, bound_scale));
+    __m256 sum = _mm256_add_ps(nb_area, _mm256_mul_ps(naf, area_above));
+    __m256 cost = _mm256_add_ps(traversal, _mm256_mul_ps(_mm256_mul_ps(intersect, sum), inv_area));
+    alignas(32) float bounds[8], costs[8];
+    alignas(64) int64_t nbs[8], nas[8];
+    _mm256_store_ps(bounds, bound);
+    _mm256_store_ps(costs, cost);
+    _mm512_store_epi64(nbs, nb);
+    _mm512_store_epi64(nas, na);
+    for (int j = 0; j < n; ++j) {
+      if (bounds[j] >= best->cost) return;
+      if (costs[j] < best->cost && (owned >> j & 1)) *best = {costs[j], k + j, int(nbs[j]), int(nas[j])};
+    }
+  }
+}
+
+namespace {
+
+// PlanesBelow for sixteen values x (their offsets f in bins), or_equal per lane, of one axis.
+__m512i PlanesBelow16(const float* planes, __m512 f, __m512 x, __mmask16 or_equal) {
+  const __m512 g = _mm512_add_ps(f, _mm512_set1_ps(0.5f));
+  __mmask16 above_lo = _mm512_cmp_ps_mask(g, _mm512_setzero_ps(), _CMP_GT_OQ);
+  __mmask16 below_hi = _mm512_cmp_ps_mask(g, _mm512_set1_ps(float(kLargeBins)), _CMP_LT_OQ);
+  __m512i n = _mm512_maskz_cvttps_epi32(above_lo & below_hi, g);
+  n = _mm512_mask_mov_epi32(n, above_lo & ~below_hi, _mm512_set1_epi32(kLargeBins));
+  // planes[n]: the first 32 by a two-register permute, the last (+inf) apart
+  static_assert(kLargeBins == 32, "two registers of sixteen planes, then the sentinel");
+  __m512 p = _mm512_permutex2var_ps(_mm512_loadu_ps(planes), n, _mm512_loadu_ps(planes + 16));
+  p = _mm512_mask_mov_ps(p, _mm512_cmpeq_epi32_mask(n, _mm512_set1_epi32(kLargeBins)),
+                         _mm512_set1_ps(planes[kLargeBins]));
+  __mmask16 side =
+      (or_equal & _mm512_cmp_ps_mask(p, x, _CMP_LE_OQ)) | (~or_equal & _mm512_cmp_ps_mask(p, x, _CMP_LT_OQ));
+  __m512i below = _mm512_sub_epi32(n, _mm512_set1_epi32(1));
+  return _mm512_mask_add_epi32(below, side, below, _mm512_set1_epi32(1));
+}
+
+}  // namespace
+
+void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+  static_assert(sizeof(Aabb) == 6 * sizeof(float), "a box is its six floats");
+  const __m512i box =
+      _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15), _mm512_set1_epi32(6));
+  const __m512 zero = _mm512_setzero_ps();
+  const __mmask16 all = 0xffff;
+  uint32_t k = begin;
+  for (; k + 16 <= end; k += 16) {
+    const float* f = &boxes[k].lo.x;
+    alignas(64) int32_t below[3][16], not_above[3][16];
+    for (int a = 0; a < 3; ++a) {
+      __m512 lo = _mm512_mask_i32gather_ps(zero, all, _mm512_add_epi32(box, _mm512_set1_epi32(a)), f, 4);
+      __m512 hi = _mm512_mask_i32gather_ps(zero, all, _mm512_add_epi32(box, _mm512_set1_epi32(3 + a)), f, 4);
+      __m512 low_face = _mm512_set1_ps(p.lo[a]), scale = _mm512_set1_ps(p.scale[a]);
+      __mmask16 thick = _mm512_cmp_ps_mask(lo, hi, _CMP_NEQ_UQ);  // lo != hi
+      _mm512_store_epi32(below[a],
+                         PlanesBelow16(p.planes[a], _mm512_mul_ps(_mm512_sub_ps(lo, low_face), scale), lo, thick));
+      _mm512_store_epi32(not_above[a],
+                         PlanesBelow16(p.planes[a], _mm512_mul_ps(_mm512_sub_ps(hi, low_face), scale), hi, 0));
+    }
+    for (int j = 0; j < 16; ++j)
+      for (int a = 0; a < 3; ++a) {
+        ++t->first_below[a][below[a][j]];
+        ++t->first_not_above[a][not_above[a][j]];
+      }
+  }
+  TallyBins(p, boxes, k, end, t);
+}
+
+}  // namespace zhou
+}  // namespace sheer
+
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+
+#endif

@@ -1,0 +1,94 @@
+// The Zhou build's inner loops that the CPU runs in AVX-512 lanes where it has them
+// (zhou_avx512.cpp), each with the scalar loop's float operations in the same order (that unit is
+// built without fused multiply-adds), so the results are the scalar loop's bit for bit:
+//
+// - The small-node stage's sweep (zhou_impl.h) along one axis where none of the node's triangles
+//   is clipped: the candidate planes k in [begin, end) of the axis in increasing order, each scored
+//   by Eq. (6) with the node's triangles below and above it, until the cost's lower bound reaches
+//   the best so far (no later plane can win then). A plane none of the node's triangles owns is
+//   scored but no candidate. SweepPlanes (zhou_impl.h) is the sweep for every backend; the CPU's
+//   SweepPlanesCpu takes eight planes at a time where the CPU has AVX-512 with its popcount.
+// - The large-node stage's binning of a chunk of references (TallyBins): per axis, the first of
+//   the node's planes each box is below of and the first it is not above of, counted per plane;
+//   the CPU's TallyBinsCpu takes sixteen boxes at a time.
+#pragma once
+
+#include <cstdint>
+
+#include "base/common.h"
+#include "base/math.h"
+
+namespace sheer {
+namespace zhou {
+
+struct SweepAxis {
+  const float* pos;                                // the planes' positions, sorted
+  const uint64_t *below, *above, *owner;           // per plane: triangles below, above, owning it
+  uint64_t plain;                                  // the node's triangles
+  float lo, hi, face, perimeter, inv_area, bound;  // the cell along the axis; bound: the lower bound's scale
+};
+
+// The best plane so far: its cost (Eq. 6), index and counts below and above; k = -1 for none.
+struct SweepBest {
+  float cost;
+  int k, below, above;
+};
+
+// Whether the loops below run in lanes on this CPU (AVX-512 F, DQ, VL and VPOPCNTDQ).
+bool ZhouLoopsInLanes();
+
+// The CPU's sweep, and the eight-lane sweep (only where ZhouLoopsInLanes()).
+void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best);
+void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best);
+
+// Binned SAH of a large node over the three axes: the triangles below and above each of
+// kLargeBins - 1 planes evenly spaced over each axis of the tight box; the middle plane is the
+// spatial median.
+constexpr int kLargeBins = 32;
+constexpr int kLargePlanes = kLargeBins - 1;
+constexpr int kMedianPlane = kLargeBins / 2 - 1;
+
+// The number of a large node's planes below x (or, with or_equal, at or below x), as the split
+// classifies: the plane nearest x, found from x's offset f in bin widths above the tight box's low
+// face, decides (its neighbours are half a bin away or more, far beyond the rounding of f), so a
+// box ending on a plane, as a grid's do, counts on its side. `planes` holds the kLargePlanes
+// planes between the sentinels -inf and +inf.
+SHEER_CPU_GPU inline int PlanesBelow(const float* planes, float f, float x, bool or_equal) {
+  float g = f + 0.5f;
+  int n = !(g > 0) ? 0 : g < float(kLargeBins) ? int(g) : kLargeBins;
+  // Branch free (whether x is above its nearest plane is a coin toss)
+  float p = planes[n];
+  return n - 1 + int(or_equal ? p <= x : p < x);
+}
+
+// A large node's planes per axis (between the sentinels), its tight box's low face and its bins
+// per unit length (0 along a flat axis).
+struct BinPlanes {
+  float planes[3][kLargeBins + 1];
+  float lo[3], scale[3];
+};
+
+// Per axis and plane q, how many boxes have q as the first plane they are below of
+// (first_below) and as the first they are not above of (first_not_above).
+struct BinTally {
+  uint32_t first_below[3][kLargeBins], first_not_above[3][kLargeBins];
+};
+
+// Adds boxes [begin, end) to the tally t.
+SHEER_CPU_GPU inline void TallyBins(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+  for (uint32_t k = begin; k < end; ++k) {
+    Aabb b = boxes[k];
+    for (int a = 0; a < 3; ++a) {
+      float lo = b.lo[a], hi = b.hi[a];
+      ++t->first_below[a][PlanesBelow(p.planes[a], (lo - p.lo[a]) * p.scale[a], lo, lo != hi)];
+      ++t->first_not_above[a][PlanesBelow(p.planes[a], (hi - p.lo[a]) * p.scale[a], hi, false)];
+    }
+  }
+}
+
+// The CPU's tally, and the sixteen-lane one (only where ZhouLoopsInLanes()).
+void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t);
+void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t);
+
+}  // namespace zhou
+}  // namespace sheer
