@@ -80,17 +80,33 @@ __m512i PlanesBelow16(const float* planes, __m512 f, __m512 x, __mmask16 or_equa
 
 void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
   static_assert(sizeof(Aabb) == 6 * sizeof(float), "a box is its six floats");
-  const __m512i box =
-      _mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15), _mm512_set1_epi32(6));
-  const __m512 zero = _mm512_setzero_ps();
-  const __mmask16 all = 0xffff;
+  // Face c of box j is float 6 j + c of the sixteen boxes' 96: in register pair (6 j + c) / 32, at
+  // (6 j + c) % 32 within it
+  __m512i index[6];
+  __mmask16 in_pair1[6], in_pair2[6];
+  for (int c = 0; c < 6; ++c) {
+    __m512i at =
+        _mm512_add_epi32(_mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+                                            _mm512_set1_epi32(6)),
+                         _mm512_set1_epi32(c));
+    index[c] = _mm512_and_si512(at, _mm512_set1_epi32(31));
+    __m512i pair = _mm512_srli_epi32(at, 5);
+    in_pair1[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(1));
+    in_pair2[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(2));
+  }
   uint32_t k = begin;
   for (; k + 16 <= end; k += 16) {
     const float* f = &boxes[k].lo.x;
+    __m512 r[6];
+    for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
+    auto face = [&](int c) {
+      __m512 v = _mm512_permutex2var_ps(r[0], index[c], r[1]);
+      v = _mm512_mask_mov_ps(v, in_pair1[c], _mm512_permutex2var_ps(r[2], index[c], r[3]));
+      return _mm512_mask_mov_ps(v, in_pair2[c], _mm512_permutex2var_ps(r[4], index[c], r[5]));
+    };
     alignas(64) int32_t below[3][16], not_above[3][16];
     for (int a = 0; a < 3; ++a) {
-      __m512 lo = _mm512_mask_i32gather_ps(zero, all, _mm512_add_epi32(box, _mm512_set1_epi32(a)), f, 4);
-      __m512 hi = _mm512_mask_i32gather_ps(zero, all, _mm512_add_epi32(box, _mm512_set1_epi32(3 + a)), f, 4);
+      __m512 lo = face(a), hi = face(3 + a);
       __m512 low_face = _mm512_set1_ps(p.lo[a]), scale = _mm512_set1_ps(p.scale[a]);
       __mmask16 thick = _mm512_cmp_ps_mask(lo, hi, _CMP_NEQ_UQ);  // lo != hi
       _mm512_store_epi32(below[a],
