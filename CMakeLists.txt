@@ -106,8 +106,9 @@ endif()
 # multiply-adds where a target pragma brings them in (AVX-512 has them).
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/packet.cpp ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx2.cpp
                             ${CMAKE_SOURCE_DIR}/src/kdtree/packet_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-# So do the Zhou build's AVX-512 lanes (zhou_lanes.h).
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/zhou_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# So do the Zhou build's AVX-512 lanes (zhou_lanes.h) and the cloth's.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kdtree/zhou_avx512.cpp ${CMAKE_SOURCE_DIR}/src/cloth/lanes_avx512.cpp
+                            PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 sheer_stage(cloth sheer_scene)
 sheer_stage(render sheer_kdtree sheer_bsdf sheer_cloth)
 

@@ -347,6 +347,11 @@ struct FreeRuns {
   }
 };
 
+// The first count - count % 16 constraints of a run of consecutive ones (stride 1) sixteen at a
+// time in AVX-512 lanes (lanes_avx512.cpp), only where ClothLanes16(); returns how many it solved.
+bool ClothLanes16();
+int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count);
+
 struct LaneFreeRuns {
   void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;
   void Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const;

@@ -1,6 +1,7 @@
 // The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h), its finish
 // (LaneFinishRow) and its aerodynamic forces (LaneCellForcesRow) in SSE2 lanes: four consecutive
-// constraints, particles or cells of a row at once.
+// constraints, particles or cells of a row at once; runs of consecutive constraints sixteen at a
+// time first where the CPU has AVX-512 (lanes_avx512.cpp).
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)
@@ -185,10 +186,21 @@ void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
   for (; c < g.nx; ++c) FinishParticle(g, s, i + c, c, r);
 }
 
+bool ClothLanes16() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool lanes = __builtin_cpu_supports("avx512f");
+  return lanes;
+#else
+  return false;
+#endif
+}
+
 void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const {
   int j = 0;
-  if (stride == 1)  // consecutive constraints (down, shear), no particle shared
+  if (stride == 1) {  // consecutive constraints (down, shear), no particle shared
+    if (count >= 16 && ClothLanes16()) j = SolveFreeRun16(x, a, offset, e.rest, e.k, count);
     for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, e.rest, e.k);
+  }
   SolveFreeRun(x, e, offset, a + j * stride, stride, count - j);
 }
 
