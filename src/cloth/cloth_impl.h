@@ -347,10 +347,14 @@ struct FreeRuns {
   }
 };
 
-// The first count - count % 16 constraints of a run of consecutive ones (stride 1) sixteen at a
-// time in AVX-512 lanes (lanes_avx512.cpp), only where ClothLanes16(); returns how many it solved.
+// Sixteen lanes of AVX-512 (lanes_avx512.cpp), only where ClothLanes16(): the first
+// count - count % 16 constraints of a run of consecutive ones (stride 1), returning how many it
+// solved; PredictParticle and FinishParticle of particles i .. i + 15 of a row r > 0 (columns
+// c .. c + 15), the finish false, with nothing written, where one of them is inside a collider.
 bool ClothLanes16();
 int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count);
+void PredictParticles16(const ClothState& s, int i, float m);
+bool FinishParticles16(const ClothConfig& g, const ClothState& s, int i, int c, int r);
 
 struct LaneFreeRuns {
   void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;

@@ -157,6 +157,12 @@ void PredictParticles4(const ClothState& s, int i, float m) {
   Store4(s.v, i, vel);
 }
 
+// Particles c .. c + 3 of row r > 0 (index i) four at a time, else one by one.
+void FinishParticlesOf4(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
+  if (!FinishParticles4(g, s, i, c, r))
+    for (int k = 0; k < 4; ++k) FinishParticle(g, s, i + k, c + k, r);
+}
+
 }  // namespace
 
 void LaneFreeRuns::Predict(const ClothConfig& g, const ClothState& s, int r, bool gather) const {
@@ -167,6 +173,8 @@ void LaneFreeRuns::Predict(const ClothConfig& g, const ClothState& s, int r, boo
   int i = g.Index(0, r), c = 0;
   if (gather)
     for (int k = 0; k < g.nx; ++k) s.force[i + k] = GatherForce(g, s.triangle_force, k, r);
+  if (ClothLanes16())
+    for (; c + 16 <= g.nx; c += 16) PredictParticles16(s, i + c, g.inverse_mass);
   for (; c + 4 <= g.nx; c += 4) PredictParticles4(s, i + c, g.inverse_mass);
   for (; c < g.nx; ++c) PredictParticle(g, s, i + c, r);
 }
@@ -179,10 +187,13 @@ void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const
 
 void LaneFinishRow(const ClothConfig& g, const ClothState& s, int r) {
   int c = 0, i = g.Index(0, r);
-  if (r > 0)
-    for (; c + 4 <= g.nx; c += 4)
-      if (!FinishParticles4(g, s, i + c, c, r))
-        for (int k = 0; k < 4; ++k) FinishParticle(g, s, i + c + k, c + k, r);
+  if (r > 0) {
+    if (ClothLanes16())
+      for (; c + 16 <= g.nx; c += 16)
+        if (!FinishParticles16(g, s, i + c, c, r))
+          for (int k = 0; k < 16; k += 4) FinishParticlesOf4(g, s, i + c + k, c + k, r);
+    for (; c + 4 <= g.nx; c += 4) FinishParticlesOf4(g, s, i + c, c, r);
+  }
   for (; c < g.nx; ++c) FinishParticle(g, s, i + c, c, r);
 }
 

@@ -1,7 +1,7 @@
-// The cloth's runs of free constraints sixteen at a time in AVX-512 lanes (LaneFreeRuns::Run,
-// lanes.cpp, where the CPU has AVX-512 F): each lane with SolveFreeDistance's float operations in
-// their order (this unit is built without fused multiply-adds), so the positions are the scalar
-// solve's bit for bit.
+// The cloth's runs of free constraints, its prediction and its finish sixteen particles at a time
+// in AVX-512 lanes (lanes.cpp takes them first where the CPU has AVX-512 F): each lane with the
+// scalar kernel's float operations in their order (this unit is built without fused
+// multiply-adds), so the positions are the scalar ones bit for bit.
 #include "cloth/cloth_impl.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -12,6 +12,10 @@
 #else
 #pragma GCC push_options
 #pragma GCC target("avx512f")
+// GCC 12 takes the undefined first operand inside _mm512_sqrt_ps and _mm512_max_ps for an
+// uninitialized variable
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
 namespace sheer {
@@ -81,7 +85,57 @@ Particles16 Select(__mmask16 m, const Particles16& a, const Particles16& b) {
   return {_mm512_mask_mov_ps(b.x, m, a.x), _mm512_mask_mov_ps(b.y, m, a.y), _mm512_mask_mov_ps(b.z, m, a.z)};
 }
 
+Particles16 Splat(Vec3 v) { return {_mm512_set1_ps(v.x), _mm512_set1_ps(v.y), _mm512_set1_ps(v.z)}; }
+__m512 Dot(const Particles16& a, const Particles16& b) {
+  return _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a.x, b.x), _mm512_mul_ps(a.y, b.y)), _mm512_mul_ps(a.z, b.z));
+}
+
+// Whether a lane's particle is inside a grown collider, where PushOut moves it (a NaN lane counts
+// as inside: PushOut's tests all fail for it too).
+__mmask16 InsideCollider(const Collider& k, const Particles16& p) {
+  if (k.type == Collider::kSphere) {
+    Particles16 d = Sub(p, Splat(k.center));
+    return _mm512_cmp_ps_mask(Dot(d, d), _mm512_set1_ps(k.radius * k.radius), _CMP_NGE_UQ);
+  }
+  __mmask16 outside = _mm512_cmp_ps_mask(p.x, _mm512_set1_ps(k.lo.x), _CMP_LE_OQ) |
+                      _mm512_cmp_ps_mask(p.y, _mm512_set1_ps(k.lo.y), _CMP_LE_OQ) |
+                      _mm512_cmp_ps_mask(p.z, _mm512_set1_ps(k.lo.z), _CMP_LE_OQ) |
+                      _mm512_cmp_ps_mask(p.x, _mm512_set1_ps(k.hi.x), _CMP_GE_OQ) |
+                      _mm512_cmp_ps_mask(p.y, _mm512_set1_ps(k.hi.y), _CMP_GE_OQ) |
+                      _mm512_cmp_ps_mask(p.z, _mm512_set1_ps(k.hi.z), _CMP_GE_OQ);
+  return __mmask16(~outside);
+}
+
 }  // namespace
+
+void PredictParticles16(const ClothState& s, int i, float m) {
+  Particles16 x = Load16(s.x, i), v = Load16(s.v, i), f = Load16(s.force, i);
+  __m512 h = _mm512_set1_ps(s.h), w = _mm512_set1_ps(m);
+  // vel = v + (m f) h; x_prev = x; x += vel h
+  Particles16 vel = Add(v, Scale(Scale(f, w), h));
+  Store16(s.x_prev, i, x);
+  Store16(s.x, i, Add(x, Scale(vel, h)));
+  Store16(s.v, i, vel);
+}
+
+bool FinishParticles16(const ClothConfig& g, const ClothState& s, int i, int c, int r) {
+  Particles16 p = Load16(s.x, i);
+  if (g.tethers) {
+    Particles16 anchor = Load16(s.x, c), d = Sub(p, anchor);
+    __m512 d2 = Dot(d, d);
+    float limit = float(r) * g.dy;
+    __mmask16 over = _mm512_cmp_ps_mask(d2, _mm512_set1_ps(limit * limit), _CMP_GT_OQ);
+    if (over != 0) p = Select(over, Add(anchor, Scale(d, _mm512_div_ps(_mm512_set1_ps(limit), _mm512_sqrt_ps(d2)))), p);
+  }
+  for (uint32_t k = 0; k < g.collider_count; ++k)
+    if (InsideCollider(s.colliders[k], p) != 0) return false;
+  // Larger(a, b) is a > b ? a : b, which is what maxps computes
+  p.z = _mm512_max_ps(p.z, _mm512_set1_ps(g.wall_z + kClothMargin));
+  p.y = _mm512_max_ps(p.y, _mm512_set1_ps(kClothMargin));
+  Store16(s.x, i, p);
+  Store16(s.v, i, Scale(Sub(p, Load16(s.x_prev, i)), _mm512_set1_ps(s.inv_h * s.keep)));
+  return true;
+}
 
 int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count) {
   const __m512 rest16 = _mm512_set1_ps(rest), k16 = _mm512_set1_ps(k), tiny = _mm512_set1_ps(1e-18f);
@@ -90,7 +144,7 @@ int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count) {
     Particles16 pa = Load16(x, a + j), pb = Load16(x, a + j + offset), d = Sub(pa, pb);
     __m512 l2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(d.x, d.x), _mm512_mul_ps(d.y, d.y)), _mm512_mul_ps(d.z, d.z));
     __mmask16 apart = _mm512_cmp_ps_mask(l2, tiny, _CMP_NLT_UQ);  // not l2 < 1e-18 (NaN goes on, as there)
-    __m512 l = _mm512_maskz_sqrt_ps(0xffff, l2);  // (the unmasked form warns in GCC 12)
+    __m512 l = _mm512_sqrt_ps(l2);
     Particles16 step = Scale(d, _mm512_div_ps(_mm512_mul_ps(k16, _mm512_sub_ps(rest16, l)), l));
     Store16(x, a + j, Select(apart, Add(pa, step), pa));
     Store16(x, a + j + offset, Select(apart, Sub(pb, step), pb));
@@ -104,6 +158,7 @@ int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count) {
 #if defined(__clang__)
 #pragma clang attribute pop
 #else
+#pragma GCC diagnostic pop
 #pragma GCC pop_options
 #endif
 
