@@ -353,6 +353,8 @@ struct FreeRuns {
 // c .. c + 15), the finish false, with nothing written, where one of them is inside a collider.
 bool ClothLanes16();
 int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count);
+// The same for a run of stretch along the rod (stride 2, offset 1).
+int SolveStretchAlongRun16(Vec3* x, int a, float rest, float k, int count);
 void PredictParticles16(const ClothState& s, int i, float m);
 bool FinishParticles16(const ClothConfig& g, const ClothState& s, int i, int c, int r);
 

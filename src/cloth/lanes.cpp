@@ -211,6 +211,8 @@ void LaneFreeRuns::Run(Vec3* x, const EdgeColour& e, int offset, int a, int stri
   if (stride == 1) {  // consecutive constraints (down, shear), no particle shared
     if (count >= 16 && ClothLanes16()) j = SolveFreeRun16(x, a, offset, e.rest, e.k, count);
     for (; j + 4 <= count; j += 4) SolveFreeDistance4(x, a + j, offset, e.rest, e.k);
+  } else if (stride == 2 && offset == 1 && count >= 16 && ClothLanes16()) {  // stretch along the rod
+    j = SolveStretchAlongRun16(x, a, e.rest, e.k, count);
   }
   SolveFreeRun(x, e, offset, a + j * stride, stride, count - j);
 }

@@ -1,7 +1,8 @@
-// The cloth's runs of free constraints, its prediction and its finish sixteen particles at a time
-// in AVX-512 lanes (lanes.cpp takes them first where the CPU has AVX-512 F): each lane with the
-// scalar kernel's float operations in their order (this unit is built without fused
-// multiply-adds), so the positions are the scalar ones bit for bit.
+// The cloth's runs of free constraints (consecutive ones sixteen at a time, and stretch along the
+// rod, whose constraints join every second particle to the next), its prediction and its finish sixteen particles at a
+// time in AVX-512 lanes (lanes.cpp takes them first where the CPU has AVX-512 F): each lane with the scalar kernel's
+// float operations in their order (this unit is built without fused multiply-adds), so the positions are the scalar
+// ones bit for bit.
 #include "cloth/cloth_impl.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -16,6 +17,7 @@
 // uninitialized variable
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 namespace sheer {
@@ -106,7 +108,74 @@ __mmask16 InsideCollider(const Collider& k, const Particles16& p) {
   return __mmask16(~outside);
 }
 
+// Stretch along the rod in one window of 32 consecutive particles: lane j's constraint joins
+// particles 2 j and 2 j + 1 of it. Pick and put are the permutes between the window's 96 floats
+// (six registers) and the lanes.
+struct StretchWindow {
+  alignas(64) int32_t pick[6][16];        // 2 j's axis c (c < 3) or 2 j + 1's axis c - 3: float f, as f % 32
+  uint16_t pick_pair1[6], pick_pair2[6];  // the lanes whose float is in registers 2-3, 4-5
+  alignas(64) int32_t put[6][16];         // register q's float 16 q + e: its particle's lane (+16 for 2 j + 1)
+  uint16_t put_y[6], put_z[6];            // the floats that are a y, a z
+};
+
+constexpr StretchWindow MakeStretchWindow() {
+  StretchWindow w{};
+  for (int j = 0; j < 16; ++j)
+    for (int c = 0; c < 6; ++c) {
+      int f = 3 * (c < 3 ? 2 * j : 2 * j + 1) + c % 3;
+      w.pick[c][j] = f % 32;
+      if (f / 32 == 1) w.pick_pair1[c] = uint16_t(w.pick_pair1[c] | 1u << j);
+      if (f / 32 == 2) w.pick_pair2[c] = uint16_t(w.pick_pair2[c] | 1u << j);
+    }
+  for (int q = 0; q < 6; ++q)
+    for (int e = 0; e < 16; ++e) {
+      int f = 16 * q + e, particle = f / 3, axis = f % 3;
+      w.put[q][e] = particle / 2 + (particle % 2 ? 16 : 0);
+      if (axis == 1) w.put_y[q] = uint16_t(w.put_y[q] | 1u << e);
+      if (axis == 2) w.put_z[q] = uint16_t(w.put_z[q] | 1u << e);
+    }
+  return w;
+}
+constexpr StretchWindow kStretchWindow = MakeStretchWindow();
+
+__m512 PickAxis(const __m512* r, int c) {
+  const StretchWindow& w = kStretchWindow;
+  __m512i at = _mm512_load_si512(w.pick[c]);
+  __m512 v = _mm512_permutex2var_ps(r[0], at, r[1]);
+  v = _mm512_mask_mov_ps(v, w.pick_pair1[c], _mm512_permutex2var_ps(r[2], at, r[3]));
+  return _mm512_mask_mov_ps(v, w.pick_pair2[c], _mm512_permutex2var_ps(r[4], at, r[5]));
+}
+
+// SolveFreeDistance for the sixteen constraints of the window at particle `base` on.
+void SolveStretchWindow(Vec3* x, int base, __m512 rest, __m512 k) {
+  const StretchWindow& w = kStretchWindow;
+  float* f = &x[base].x;
+  __m512 r[6];
+  for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
+  Particles16 pa = {PickAxis(r, 0), PickAxis(r, 1), PickAxis(r, 2)};
+  Particles16 pb = {PickAxis(r, 3), PickAxis(r, 4), PickAxis(r, 5)}, d = Sub(pa, pb);
+  __m512 l2 = Dot(d, d);
+  __mmask16 apart = _mm512_cmp_ps_mask(l2, _mm512_set1_ps(1e-18f), _CMP_NLT_UQ);  // not l2 < 1e-18
+  __m512 l = _mm512_sqrt_ps(l2);
+  Particles16 step = Scale(d, _mm512_div_ps(_mm512_mul_ps(k, _mm512_sub_ps(rest, l)), l));
+  pa = Select(apart, Add(pa, step), pa);
+  pb = Select(apart, Sub(pb, step), pb);
+  for (int q = 0; q < 6; ++q) {
+    __m512i at = _mm512_load_si512(w.put[q]);
+    __m512 v = _mm512_permutex2var_ps(pa.x, at, pb.x);
+    v = _mm512_mask_mov_ps(v, w.put_y[q], _mm512_permutex2var_ps(pa.y, at, pb.y));
+    _mm512_storeu_ps(f + 16 * q, _mm512_mask_mov_ps(v, w.put_z[q], _mm512_permutex2var_ps(pa.z, at, pb.z)));
+  }
+}
+
 }  // namespace
+
+int SolveStretchAlongRun16(Vec3* x, int a, float rest, float k, int count) {
+  const __m512 rest16 = _mm512_set1_ps(rest), k16 = _mm512_set1_ps(k);
+  int j = 0;
+  for (; j + 16 <= count; j += 16) SolveStretchWindow(x, a + 2 * j, rest16, k16);
+  return j;
+}
 
 void PredictParticles16(const ClothState& s, int i, float m) {
   Particles16 x = Load16(s.x, i), v = Load16(s.v, i), f = Load16(s.force, i);
