@@ -13,8 +13,7 @@
 #else
 #pragma GCC push_options
 #pragma GCC target("avx512f")
-// GCC 12 takes the undefined first operand inside _mm512_sqrt_ps and _mm512_max_ps for an
-// uninitialized variable
+// GCC 12 takes the undefined first operand inside some intrinsics for an uninitialized variable
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
