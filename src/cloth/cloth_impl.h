@@ -357,6 +357,9 @@ int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count);
 int SolveStretchAlongRun16(Vec3* x, int a, float rest, float k, int count);
 void PredictParticles16(const ClothState& s, int i, float m);
 bool FinishParticles16(const ClothConfig& g, const ClothState& s, int i, int c, int r);
+// CellForces of cells c .. c + 15 of cell row r.
+void CellForces16(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int c,
+                  int r);
 
 struct LaneFreeRuns {
   void Run(Vec3* x, const EdgeColour& e, int offset, int a, int stride, int count) const;

@@ -181,6 +181,8 @@ void LaneFreeRuns::Predict(const ClothConfig& g, const ClothState& s, int r, boo
 
 void LaneCellForcesRow(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int r) {
   int c = 0;
+  if (ClothLanes16())
+    for (; c + 16 <= g.nx - 1; c += 16) CellForces16(g, x, v, air_speed, force, c, r);
   for (; c + 4 <= g.nx - 1; c += 4) CellForces4(g, x, v, air_speed, force, c, r);
   for (; c < g.nx - 1; ++c) CellForces(g, x, v, air_speed, force, c, r);
 }

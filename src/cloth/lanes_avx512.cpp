@@ -1,8 +1,9 @@
-// The cloth's runs of free constraints (consecutive ones sixteen at a time, and stretch along the
-// rod, whose constraints join every second particle to the next), its prediction and its finish sixteen particles at a
-// time in AVX-512 lanes (lanes.cpp takes them first where the CPU has AVX-512 F): each lane with the scalar kernel's
-// float operations in their order (this unit is built without fused multiply-adds), so the positions are the scalar
-// ones bit for bit.
+// The cloth's kernels in AVX-512 lanes (lanes.cpp takes them first where the CPU has AVX-512 F):
+// runs of consecutive constraints sixteen at a time, stretch along the rod (every second particle
+// joined to the next) sixteen constraints at a time, the prediction and the finish sixteen
+// particles, the aerodynamic forces sixteen cells at a time. Each lane does the scalar kernel's
+// float operations in their order (this unit is built without fused multiply-adds), so the
+// positions and forces are the scalar ones bit for bit.
 #include "cloth/cloth_impl.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -167,7 +168,51 @@ void SolveStretchWindow(Vec3* x, int base, __m512 rest, __m512 k) {
   }
 }
 
+Particles16 Cross(const Particles16& a, const Particles16& b) {
+  return {_mm512_sub_ps(_mm512_mul_ps(a.y, b.z), _mm512_mul_ps(a.z, b.y)),
+          _mm512_sub_ps(_mm512_mul_ps(a.z, b.x), _mm512_mul_ps(a.x, b.z)),
+          _mm512_sub_ps(_mm512_mul_ps(a.x, b.y), _mm512_mul_ps(a.y, b.x))};
+}
+
+// AerodynamicForce(g, cross, vr) * (1 / 3) lane by lane.
+Particles16 TriangleForces(const ClothConfig& g, const Particles16& cross, const Particles16& vr) {
+  __m512 c2 = Dot(cross, cross), s2 = Dot(vr, vr);
+  __mmask16 still = _mm512_cmp_ps_mask(c2, _mm512_setzero_ps(), _CMP_LE_OQ) |
+                    _mm512_cmp_ps_mask(s2, _mm512_set1_ps(1e-12f), _CMP_LT_OQ);
+  __m512 cl = _mm512_sqrt_ps(c2), s = _mm512_sqrt_ps(s2), vc = Dot(vr, cross);
+  __m512 inv = _mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_mul_ps(cl, s));
+  __m512 abs_vc = _mm512_abs_ps(vc);
+  Particles16 drag = Scale(vr, _mm512_mul_ps(_mm512_set1_ps(g.drag), abs_vc));
+  Particles16 lift = Scale(Sub(Scale(cross, s), Scale(vr, _mm512_mul_ps(_mm512_mul_ps(vc, cl), inv))),
+                           _mm512_mul_ps(_mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(g.lift), vc), s), inv));
+  Particles16 f = Scale(Scale(Add(drag, lift), _mm512_set1_ps(-0.25f * kAirDensity)), _mm512_set1_ps(1.0f / 3.0f));
+  return Select(still, Splat(Vec3(0.0f)), f);
+}
+
 }  // namespace
+
+void CellForces16(const ClothConfig& g, const Vec3* x, const Vec3* v, const float* air_speed, Vec3* force, int c,
+                  int r) {
+  int i00 = g.Index(c, r), i01 = i00 + g.nx;
+  Particles16 x00 = Load16(x, i00), x01 = Load16(x, i01), x10 = Load16(x, i00 + 1), x11 = Load16(x, i01 + 1);
+  Particles16 v00 = Load16(v, i00), v01 = Load16(v, i01), v10 = Load16(v, i00 + 1), v11 = Load16(v, i01 + 1);
+  Particles16 air = Scale(Splat(g.wind_direction), _mm512_loadu_ps(air_speed + c));
+  __m512 third = _mm512_set1_ps(1.0f / 3.0f);
+  Particles16 a =
+      TriangleForces(g, Cross(Sub(x01, x00), Sub(x10, x00)), Sub(Scale(Add(Add(v00, v01), v10), third), air));
+  Particles16 b =
+      TriangleForces(g, Cross(Sub(x01, x10), Sub(x11, x10)), Sub(Scale(Add(Add(v10, v01), v11), third), air));
+  // Interleaved as the scalar kernel writes them: a0 b0 a1 b1 ... a7 b7, then a8 b8 ... a15 b15
+  const __m512i first = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const __m512i second = _mm512_add_epi32(first, _mm512_set1_epi32(8));
+  int cell = r * (g.nx - 1) + c;
+  for (int half = 0; half < 2; ++half) {
+    __m512i at = half == 0 ? first : second;
+    Store16(force, 2 * cell + 16 * half,
+            {_mm512_permutex2var_ps(a.x, at, b.x), _mm512_permutex2var_ps(a.y, at, b.y),
+             _mm512_permutex2var_ps(a.z, at, b.z)});
+  }
+}
 
 int SolveStretchAlongRun16(Vec3* x, int a, float rest, float k, int count) {
   const __m512 rest16 = _mm512_set1_ps(rest), k16 = _mm512_set1_ps(k);
