@@ -216,7 +216,8 @@ TEST(ClothPasses, AerodynamicForcesInLanesGiveTheScalarForces) {
     ClothConfig g = j.cloth.Config();
     Rng rng(5);
     std::vector<Vec3> v(j.x.size());
-    for (Vec3& u : v) u = Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * 4.0f;
+    // (not powers of two apart: their sums round, so the order of a sum shows)
+    for (Vec3& u : v) u = Vec3(rng.Uniform() - 0.5f, rng.Uniform() - 0.5f, rng.Uniform() - 0.5f) * 4.1f;
     std::vector<float> air_speed(size_t(g.nx - 1));
     for (float& a : air_speed) a = 3 * rng.Uniform();
     air_speed[0] = 0;  // cell (0, 1) at rest in still air
