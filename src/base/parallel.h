@@ -96,7 +96,7 @@ void ParallelForEven(const char* description, int64_t n, F f) {
 // order, f(p, i) for i in [0, items(p)). On the CPU it is one team job in which the threads meet
 // after each pass (a phase of no items has no meeting): starting a job per pass sends the job and
 // its arguments to the other core each time (0.05-0.2 us a cache line, as measured), a meeting only
-// its arrival (the cloth's ~320 passes a step). CPU only: a GPU runs a pass per launch.
+// its arrival (the cloth's 265 passes a step). CPU only: a GPU runs a pass per launch.
 template <class Items, class F>
 void CpuPhases(int phases, Items items, F f) {
   struct Context {
