@@ -449,36 +449,52 @@ void Finish(const ClothConfig g, const ClothState s) {
   });
 }
 
-// One pass of a step over the curtain, which reads what the pass before wrote.
+// One pass of a step over the curtain, which reads what the pass before wrote (kNone: nothing).
 struct Phase {
-  enum Kind { kAerodynamics, kPredict, kSolve, kRings, kFinish };
-  Kind kind = kFinish;
+  enum Kind { kNone, kAerodynamics, kPredict, kSolve, kRings, kFinish };
+  Kind kind = kNone;
   int pass = 0;        // kSolve: which ColourPass
   uint32_t extra = 0;  // kSolve: kPredict and kGather; kPredict: kGather
 };
 
-// A step's passes in order, substep by substep: the aerodynamic forces every
-// kAerodynamicsInterval substeps; the prediction, unless the first constraint pass predicts
-// (fused); the constraint passes; the rings where they slide; the finish.
-inline std::vector<Phase> StepPhases(const ClothConfig& g, int pass_count, bool fuse) {
-  std::vector<Phase> phases;
-  for (int step = 0; step < g.substeps; ++step) {
+// A step's passes in order, the same slots every substep: the aerodynamic forces (on every
+// kAerodynamicsInterval-th substep, else nothing); the prediction, unless the first constraint
+// pass predicts (fused); the constraint passes; the rings where they slide; the finish.
+struct StepPhases {
+  int substeps = 0, pass_count = 0, per_substep = 0;
+  bool fuse = false, rings = false;
+  Divider by_substep;
+
+  static StepPhases Of(const ClothConfig& g, int pass_count, bool fuse) {
+    StepPhases l;
+    l.substeps = g.substeps;
+    l.pass_count = pass_count;
+    l.fuse = fuse;
+    l.rings = g.sliding_rings;
+    l.per_substep = 1 + (fuse ? 0 : 1) + pass_count + (l.rings ? 1 : 0) + 1;
+    l.by_substep = Divider::Of(uint32_t(l.per_substep));
+    return l;
+  }
+  int Count() const { return substeps * per_substep; }
+  Phase At(int p) const {
+    int step = int(by_substep.Quotient(uint32_t(p))), slot = p - step * per_substep;
     bool aerodynamics = step % kAerodynamicsInterval == 0;
     uint32_t gather = aerodynamics ? kGather : 0;
-    if (aerodynamics) phases.push_back({Phase::kAerodynamics});
-    if (!fuse) phases.push_back({Phase::kPredict, 0, gather});
-    for (int p = 0; p < pass_count; ++p) phases.push_back({Phase::kSolve, p, p == 0 && fuse ? kPredict | gather : 0});
-    if (g.sliding_rings) phases.push_back({Phase::kRings});
-    phases.push_back({Phase::kFinish});
+    if (slot == 0) return aerodynamics ? Phase{Phase::kAerodynamics} : Phase{};
+    if (!fuse && slot == 1) return {Phase::kPredict, 0, gather};
+    int pass = slot - (fuse ? 1 : 2);
+    if (pass < pass_count) return {Phase::kSolve, pass, pass == 0 && fuse ? kPredict | gather : 0};
+    return rings && pass == pass_count ? Phase{Phase::kRings} : Phase{Phase::kFinish};
   }
-  return phases;
-}
+};
 
 // A phase on a GPU: one kernel, one work item per particle, cell or run of constraints.
 template <class B>
 void RunPhase(const ClothConfig& g, const ClothState& s, const ColourPass* passes, const float* air_speed,
               Vec3* triangle_force, const Phase& phase) {
   switch (phase.kind) {
+    case Phase::kNone:
+      break;
     case Phase::kAerodynamics:
       AerodynamicForces<B>(g, s.x, s.v, air_speed, triangle_force);
       break;
@@ -503,13 +519,15 @@ struct CpuPhaseWork {
   ClothConfig g;
   ClothState s;
   const ColourPass* passes;
-  const Phase* phases;
+  StepPhases phases;
   const float* air_speed;
   Vec3* triangle_force;
 
   int64_t Items(int p) const {
-    const Phase& phase = phases[p];
+    Phase phase = phases.At(p);
     switch (phase.kind) {
+      case Phase::kNone:
+        return 0;
       case Phase::kAerodynamics:
         return g.ny - 1;
       case Phase::kPredict:
@@ -524,8 +542,10 @@ struct CpuPhaseWork {
     return 0;
   }
   void operator()(int p, int64_t i) const {
-    const Phase& phase = phases[p];
+    Phase phase = phases.At(p);
     switch (phase.kind) {
+      case Phase::kNone:
+        break;
       case Phase::kAerodynamics:
         LaneCellForcesRow(g, s.x, s.v, air_speed, triangle_force, int(i));
         break;
@@ -727,13 +747,14 @@ void ClothSimulation<B>::Advance() {
   s.keep = cloth::Larger(0.0f, 1 - g.damping * h);
   float* air_speed = Data(air_speed_);
   cloth::Gusts<B>(g, air_speed, float(Time()));
-  std::vector<cloth::Phase> phases = cloth::StepPhases(g, pass_count, fuse);
+  cloth::StepPhases phases = cloth::StepPhases::Of(g, pass_count, fuse);
   if constexpr (B::kKind == BackendKind::kCpu) {
-    cloth::CpuPhaseWork work{g, s, passes, phases.data(), air_speed, Data(triangle_force_)};
+    cloth::CpuPhaseWork work{g, s, passes, phases, air_speed, Data(triangle_force_)};
     CpuPhases(
-        int(phases.size()), [&](int p) { return work.Items(p); }, work);
+        phases.Count(), [&](int p) { return work.Items(p); }, work);
   } else {
-    for (const cloth::Phase& phase : phases) cloth::RunPhase<B>(g, s, passes, air_speed, Data(triangle_force_), phase);
+    for (int p = 0; p < phases.Count(); ++p)
+      cloth::RunPhase<B>(g, s, passes, air_speed, Data(triangle_force_), phases.At(p));
   }
   ++steps_;
 }
