@@ -141,6 +141,19 @@ SHEER_CPU_GPU inline float BinPlane(const Aabb& tight, int axis, int q) {
   return tight.lo[axis] + (tight.hi[axis] - tight.lo[axis]) * (float(q + 1) / float(kLargeBins));
 }
 
+// A large node's planes over its tight box, as the binning tallies against them.
+SHEER_CPU_GPU inline BinPlanes MakeBinPlanes(const Aabb& tight) {
+  BinPlanes p;
+  for (int a = 0; a < 3; ++a) {
+    p.planes[a][0] = -kInfinity;
+    for (int q = 0; q < kLargePlanes; ++q) p.planes[a][q + 1] = BinPlane(tight, a, q);
+    p.planes[a][kLargeBins] = kInfinity;
+    p.lo[a] = tight.lo[a];
+    p.scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
+  }
+  return p;
+}
+
 struct BinCounts {
   uint32_t below[3][kLargePlanes], above[3][kLargePlanes];
 
@@ -371,14 +384,7 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     if (EmptySpaceCut(tight, act_cell[i]).cut != 0) return;
     // Per reference and axis, the first plane it is below of and the first it is not above of,
     // then prefix sums over those counts
-    BinPlanes planes;
-    for (int a = 0; a < 3; ++a) {
-      planes.planes[a][0] = -kInfinity;
-      for (int q = 0; q < kLargePlanes; ++q) planes.planes[a][q + 1] = BinPlane(tight, a, q);
-      planes.planes[a][kLargeBins] = kInfinity;
-      planes.lo[a] = tight.lo[a];
-      planes.scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
-    }
+    BinPlanes planes = MakeBinPlanes(tight);
     uint32_t begin, end;
     ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
     BinTally tally = {};

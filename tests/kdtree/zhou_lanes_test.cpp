@@ -104,14 +104,7 @@ TEST(LargeBins, LanesGiveTheScalarTallyBitForBit) {
       tight.lo[a] = lo;
       tight.hi[a] = lo + extent;
     }
-    BinPlanes planes;
-    for (int a = 0; a < 3; ++a) {
-      planes.planes[a][0] = -kInfinity;
-      for (int q = 0; q < kLargePlanes; ++q) planes.planes[a][q + 1] = BinPlane(tight, a, q);
-      planes.planes[a][kLargeBins] = kInfinity;
-      planes.lo[a] = tight.lo[a];
-      planes.scale[a] = tight.hi[a] > tight.lo[a] ? float(kLargeBins) / (tight.hi[a] - tight.lo[a]) : 0.0f;
-    }
+    BinPlanes planes = MakeBinPlanes(tight);
     std::vector<Aabb> boxes(rng.NextU32() % 80);
     for (Aabb& b : boxes)
       for (int a = 0; a < 3; ++a) {
