@@ -1,7 +1,7 @@
 // The CPU's free runs of the cloth's constraint passes (LaneFreeRuns, cloth_impl.h), its finish
 // (LaneFinishRow) and its aerodynamic forces (LaneCellForcesRow) in SSE2 lanes: four consecutive
-// constraints, particles or cells of a row at once; runs of consecutive constraints sixteen at a
-// time first where the CPU has AVX-512 (lanes_avx512.cpp).
+// constraints, particles or cells of a row at once; sixteen at a time first where the CPU has
+// AVX-512 (lanes_avx512.cpp), stretch along the rod too.
 #include "cloth/cloth_impl.h"
 
 #if defined(__SSE2__)

@@ -9,16 +9,7 @@
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx512f"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx512f")
-// GCC 12 takes the undefined first operand inside some intrinsics for an uninitialized variable
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+SHEER_TARGET_BEGIN("avx512f")
 
 namespace sheer {
 namespace cloth {
@@ -268,11 +259,6 @@ int SolveFreeRun16(Vec3* x, int a, int offset, float rest, float k, int count) {
 }  // namespace cloth
 }  // namespace sheer
 
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC diagnostic pop
-#pragma GCC pop_options
-#endif
+SHEER_TARGET_END()
 
 #endif

@@ -9,18 +9,10 @@
 // Closest() and Transmittance() walk the rays rays[l] of the lanes l named by the bits of lanes;
 // false, with nothing written, where the packet cannot be walked together (packet.h).
 
-#if SHEER_LANES == 8 || SHEER_LANES == 16
-#if defined(__clang__) && SHEER_LANES == 8
-#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
-#elif defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx512f,avx512dq"))), apply_to = function)
-#elif SHEER_LANES == 8
-#pragma GCC push_options
-#pragma GCC target("avx2")
-#else
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq")
-#endif
+#if SHEER_LANES == 8
+SHEER_TARGET_BEGIN("avx2")
+#elif SHEER_LANES == 16
+SHEER_TARGET_BEGIN("avx512f,avx512dq")
 #endif
 
 namespace sheer {
@@ -602,9 +594,5 @@ bool Closest(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, const
 }  // namespace sheer
 
 #if SHEER_LANES == 8 || SHEER_LANES == 16
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+SHEER_TARGET_END()
 #endif

@@ -11,16 +11,7 @@
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 
-#if defined(__clang__)
-#pragma clang attribute push(__attribute__((target("avx512f,avx512dq,avx512vl,avx512vpopcntdq"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq,avx512vl,avx512vpopcntdq")
-// GCC 12 takes the undefined first operand inside some intrinsics for an uninitialized variable
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
+SHEER_TARGET_BEGIN("avx512f,avx512dq,avx512vl,avx512vpopcntdq")
 
 namespace sheer {
 namespace zhou {
@@ -130,11 +121,6 @@ void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint
 }  // namespace zhou
 }  // namespace sheer
 
-#if defined(__clang__)
-#pragma clang attribute pop
-#else
-#pragma GCC diagnostic pop
-#pragma GCC pop_options
-#endif
+SHEER_TARGET_END()
 
 #endif
