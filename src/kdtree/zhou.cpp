@@ -37,6 +37,13 @@ void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_
   TallyBins(p, boxes, begin, end, t);
 }
 
+int SortPlanesCpu(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (ZhouLoopsInLanes()) return SortPlanesAvx512(boxes, n, axis, pos, starts, ends);
+#endif
+  return SortPlanes(boxes, n, axis, pos, starts, ends);
+}
+
 }  // namespace zhou
 
 #if !SHEER_HAS_CUDA

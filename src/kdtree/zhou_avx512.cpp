@@ -1,9 +1,12 @@
 // The Zhou build's loops in AVX-512 lanes (zhou_lanes.h). The sweep: eight planes at a time,
 // each plane's counts by the vector popcount, its area terms, lower bound and cost with the scalar
 // sweep's float operations in the same order (this unit is built without fused multiply-adds),
-// then the planes taken in order as the scalar sweep takes them: stop at the first whose bound
-// reaches the best, keep each owned plane that beats it. The tally: sixteen boxes at a time, each
-// lane's nearest plane and side test as PlanesBelow computes them, then the counts one by one.
+// then the eight taken as the scalar sweep takes them one by one (stop at the first whose bound
+// reaches the best so far, keep each owned plane that beats it) in lanes too, by running minima
+// (a branch per plane mispredicted). The tally: sixteen boxes at a time, each
+// lane's nearest plane and side test as PlanesBelow computes them, then the counts one by one. The
+// sort: each face's rank, the number of faces below it, sixteen faces at a time; a face's plane is
+// the slot of its rank (equal faces share one), and the planes are the filled slots in order.
 #include "kdtree/zhou_lanes.h"
 
 #include "kdtree/kdtree.h"
@@ -22,6 +25,8 @@ void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best) 
   const __m256 face = _mm256_set1_ps(a.face), perimeter = _mm256_set1_ps(a.perimeter);
   const __m256 traversal = _mm256_set1_ps(kTraversalCost), intersect = _mm256_set1_ps(kIntersectCost);
   const __m256 inv_area = _mm256_set1_ps(a.inv_area), bound_scale = _mm256_set1_ps(a.bound);
+  const __m256i shift1 = _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6), shift2 = _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5);
+  const __m256i shift4 = _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 2, 3);
   for (int k = begin; k < end; k += 8) {
     int n = end - k < 8 ? end - k : 8;
     __mmask8 m = __mmask8((1u << n) - 1);
@@ -38,16 +43,29 @@ void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best) 
     __m256 bound = _mm256_add_ps(traversal, _mm256_mul_ps(nb_area, bound_scale));
     __m256 sum = _mm256_add_ps(nb_area, _mm256_mul_ps(naf, area_above));
     __m256 cost = _mm256_add_ps(traversal, _mm256_mul_ps(_mm256_mul_ps(intersect, sum), inv_area));
-    alignas(32) float bounds[8], costs[8];
-    alignas(64) int64_t nbs[8], nas[8];
-    _mm256_store_ps(bounds, bound);
-    _mm256_store_ps(costs, cost);
-    _mm512_store_epi64(nbs, nb);
-    _mm512_store_epi64(nas, na);
-    for (int j = 0; j < n; ++j) {
-      if (bounds[j] >= best->cost) return;
-      if (costs[j] < best->cost && (owned >> j & 1)) *best = {costs[j], k + j, int(nbs[j]), int(nas[j])};
+    // The planes in order as the scalar sweep takes them: the best before plane j is the running
+    // minimum of the owned planes' costs before it (min_before, by three shifts); the sweep stops at
+    // the first plane whose bound reaches it, and the best is the last plane before that one to
+    // beat it
+    const __m256 infinity = _mm256_set1_ps(kInfinity), start = _mm256_set1_ps(best->cost);
+    __m256 min_to = _mm256_mask_mov_ps(infinity, owned, cost);
+    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xfe, shift1, min_to));
+    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xfc, shift2, min_to));
+    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xf0, shift4, min_to));
+    __m256 min_before = _mm256_min_ps(_mm256_mask_permutexvar_ps(infinity, 0xfe, shift1, min_to), start);
+    unsigned stop = unsigned(_mm256_cmp_ps_mask(bound, min_before, _CMP_GE_OQ)) | (~unsigned(m) & 0xffu) | 0x100u;
+    unsigned before_stop = (1u << __builtin_ctz(stop)) - 1;
+    unsigned better = unsigned(owned & _mm256_cmp_ps_mask(cost, min_before, _CMP_LT_OQ)) & before_stop;
+    if (better) {
+      int j = 31 - __builtin_clz(better);
+      alignas(32) float costs[8];
+      alignas(64) int64_t nbs[8], nas[8];
+      _mm256_store_ps(costs, cost);
+      _mm512_store_epi64(nbs, nb);
+      _mm512_store_epi64(nas, na);
+      *best = {costs[j], k + j, int(nbs[j]), int(nas[j])};
     }
+    if (before_stop < unsigned(m)) return;
   }
 }
 
@@ -116,6 +134,56 @@ void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint
       }
   }
   TallyBins(p, boxes, k, end, t);
+}
+
+int SortPlanesAvx512(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
+  // Face i: box i / 2's low face (i even) or high face (i odd), the scalar sort's order
+  constexpr int kMaxFaces = 128;
+  alignas(64) float face[kMaxFaces];
+  alignas(64) int32_t rank[kMaxFaces];
+  int faces = 2 * n;
+  for (int j = 0; j < n; ++j) {
+    face[2 * j] = boxes[j].lo[axis];
+    face[2 * j + 1] = boxes[j].hi[axis];
+  }
+  const __m512i one = _mm512_set1_epi32(1);
+  for (int g = 0; g < faces; g += 16) {
+    __mmask16 lanes = faces - g >= 16 ? __mmask16(0xffff) : __mmask16((1u << (faces - g)) - 1);
+    __m512 x = _mm512_maskz_load_ps(lanes, face + g);
+    // Two counts, each over every other face, for two chains of additions
+    __m512i below0 = _mm512_setzero_si512(), below1 = _mm512_setzero_si512();
+    int i = 0;
+    for (; i + 2 <= faces; i += 2) {
+      below0 = _mm512_mask_add_epi32(below0, _mm512_cmp_ps_mask(_mm512_set1_ps(face[i]), x, _CMP_LT_OQ), below0, one);
+      below1 =
+          _mm512_mask_add_epi32(below1, _mm512_cmp_ps_mask(_mm512_set1_ps(face[i + 1]), x, _CMP_LT_OQ), below1, one);
+    }
+    _mm512_store_epi32(rank + g, _mm512_add_epi32(below0, below1));
+  }
+  // The first face of each rank writes its slot; faces of equal value have the same rank
+  float slot_pos[kMaxFaces];
+  uint64_t slot_starts[kMaxFaces], slot_ends[kMaxFaces];
+  uint64_t filled[2] = {0, 0};
+  for (int i = 0; i < faces; ++i) {
+    int r = rank[i];
+    uint64_t bit = uint64_t(1) << (r & 63);
+    if (!(filled[r >> 6] & bit)) {
+      filled[r >> 6] |= bit;
+      slot_pos[r] = face[i];
+      slot_starts[r] = slot_ends[r] = 0;
+    }
+    (i & 1 ? slot_ends : slot_starts)[r] |= uint64_t(1) << (i >> 1);
+  }
+  int m = 0;
+  for (int w = 0; w < 2; ++w)
+    for (uint64_t bits = filled[w]; bits; bits &= bits - 1) {
+      int r = 64 * w + __builtin_ctzll(bits);
+      pos[m] = slot_pos[r];
+      starts[m] = slot_starts[r];
+      ends[m] = slot_ends[r];
+      ++m;
+    }
+  return m;
 }
 
 }  // namespace zhou

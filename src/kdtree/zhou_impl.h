@@ -168,7 +168,7 @@ struct BinCounts {
 
 SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, SweepBest* best);
 
-// The large stage's tally and the small stage's sweep as each backend runs them (zhou_lanes.h): on
+// The large stage's tally and the small stage's sort and sweep as each backend runs them (zhou_lanes.h): on
 // the CPU in lanes where it can.
 template <class B>
 struct BuildLoops {
@@ -178,6 +178,9 @@ struct BuildLoops {
   SHEER_CPU_GPU static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) {
     SweepPlanes(a, begin, end, best);
   }
+  SHEER_CPU_GPU static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
+    return SortPlanes(boxes, n, axis, pos, starts, ends);
+  }
 };
 template <>
 struct BuildLoops<CpuBackend> {
@@ -185,6 +188,9 @@ struct BuildLoops<CpuBackend> {
     TallyBinsCpu(p, boxes, begin, end, t);
   }
   static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) { SweepPlanesCpu(a, begin, end, best); }
+  static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
+    return SortPlanesCpu(boxes, n, axis, pos, starts, ends);
+  }
 };
 
 // Relative slack of the small stage's lower bounds of the SAH cost (well above float rounding).
@@ -760,30 +766,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       float* pos = cand_pos + axis * kAxisCandidates;
       uint64_t* starts = cand_below + axis * kAxisCandidates;
       uint64_t* ends = cand_above + axis * kAxisCandidates;
-      int m = 0, near[2] = {0, 0};
-      for (uint32_t j = 0; j < n; ++j)
-        for (int e = 0; e < 2; ++e) {
-          float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
-          uint64_t bit = uint64_t(1) << j;
-          // The first plane above x, walking from the previous triangle's (neighbours share planes)
-          int k = near[e] < m ? near[e] : m;
-          while (k > 0 && pos[k - 1] > x) --k;
-          while (k < m && !(pos[k] > x)) ++k;
-          if (k == 0 || pos[k - 1] != x) {
-            for (int q = m; q > k; --q) {
-              pos[q] = pos[q - 1];
-              starts[q] = starts[q - 1];
-              ends[q] = ends[q - 1];
-            }
-            pos[k] = x;
-            starts[k] = ends[k] = 0;
-            ++m;
-          } else {
-            --k;
-          }
-          near[e] = k;
-          (e ? ends[k] : starts[k]) |= bit;
-        }
+      int m = BuildLoops<B>::Sort(boxes, int(n), axis, pos, starts, ends);
       cand_count[axis] = m;
       uint64_t started = 0, ended = 0;
       for (int k = 0; k < m; ++k) {
@@ -814,17 +797,16 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
     Aabb exact[kLargeNodeSize], exact_above[kLargeNodeSize], pool[kPoolSize];
     uint32_t pool_top = 0;
     ClippedPlanes planes;
+    // The node in hand `it`: a split goes on to its left child and stacks the right one
     int sp = 0;
-    stack[sp] = {all, 0, sr_cell[r], sr_depth[r], kNoParent, kBoxesInPlace, {}};
+    Item it = {all, 0, sr_cell[r], sr_depth[r], kNoParent, kBoxesInPlace, {}};
     for (int axis = 0; axis < 3; ++axis) {
       const float* pos = cand_pos + axis * kAxisCandidates;
-      stack[sp].range[axis][0] = uint8_t(FirstAbove(pos, 0, cand_count[axis], stack[sp].cell.lo[axis], false));
-      stack[sp].range[axis][1] = uint8_t(FirstAbove(pos, 0, cand_count[axis], stack[sp].cell.hi[axis], true));
+      it.range[axis][0] = uint8_t(FirstAbove(pos, 0, cand_count[axis], it.cell.lo[axis], false));
+      it.range[axis][1] = uint8_t(FirstAbove(pos, 0, cand_count[axis], it.cell.hi[axis], true));
     }
-    ++sp;
     uint32_t used_nodes = 0, used_refs = 0, pending_refs = n;
-    while (sp > 0) {
-      Item it = stack[--sp];
+    for (;;) {
       uint32_t me = used_nodes++;
       if (it.parent != kNoParent) out_nodes[it.parent].bits |= me << 2;
       if (it.boxes == kBoxesReclip) {
@@ -940,6 +922,8 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       if (best_axis < 0) {
         out_nodes[me] = KdNode::Leaf(uint32_t(count), used_refs);
         for (uint64_t bits = it.set; bits; bits &= bits - 1) out_refs[used_refs++] = sref_tri[first + LowestBit(bits)];
+        if (sp == 0) break;
+        it = stack[--sp];
         continue;
       }
       int axis = best_axis;
@@ -978,14 +962,18 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
           pool[pool_top++] = straddle & (uint64_t(1) << j) ? exact_above[j] : exact[j];
         }
       pending_refs += uint32_t(Popcount(set_below) + Popcount(set_above)) - uint32_t(count);
-      Item& below = stack[sp++];
-      below = {set_below, set_below & clipped, cell_below, it.depth + 1, kNoParent, kBoxesInPlace, {}};
       for (int a = 0; a < 3; ++a)
-        for (int e = 0; e < 2; ++e) above.range[a][e] = below.range[a][e] = it.range[a][e];
+        for (int e = 0; e < 2; ++e) above.range[a][e] = it.range[a][e];
       // The split lies strictly inside the cell, so the planes below it in the cell end at best_k
       // and those above start past the split's own plane, where it is a candidate
-      below.range[axis][1] = uint8_t(best_k);
       above.range[axis][0] = uint8_t(best_k + (best_k < cand_count[axis] && pos[best_k] == s ? 1 : 0));
+      it.set = set_below;
+      it.clipped = set_below & clipped;
+      it.cell = cell_below;
+      it.depth += 1;
+      it.parent = kNoParent;
+      it.boxes = kBoxesInPlace;
+      it.range[axis][1] = uint8_t(best_k);
     }
     nodes_used[r] = used_nodes;
     refs_used[r] = used_refs;

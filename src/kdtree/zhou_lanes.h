@@ -11,6 +11,9 @@
 // - The large-node stage's binning of a chunk of references (TallyBins): per axis, the first of
 //   the node's planes each box is below of and the first it is not above of, counted per plane;
 //   the CPU's TallyBinsCpu takes sixteen boxes at a time.
+// - The small-node stage's candidate planes along one axis (SortPlanes): the faces of a small root's
+//   boxes sorted, equal ones merged; the CPU's SortPlanesCpu ranks sixteen faces at a time against
+//   all of them.
 #pragma once
 
 #include <cstdint>
@@ -89,6 +92,41 @@ SHEER_CPU_GPU inline void TallyBins(const BinPlanes& p, const Aabb* boxes, uint3
 // The CPU's tally, and the sixteen-lane one (only where ZhouLoopsInLanes()).
 void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t);
 void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t);
+
+// The faces of boxes [0, n) along `axis` (n <= 64), sorted with equal faces merged, into
+// pos[0, m): per plane the boxes whose low face (starts) and whose high face (ends) lie there;
+// returns m. Merged faces keep the first one's value (-0 or +0) in the order box 0's low face, its
+// high face, box 1's low face, ...
+SHEER_CPU_GPU inline int SortPlanes(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
+  int m = 0, near[2] = {0, 0};
+  for (int j = 0; j < n; ++j)
+    for (int e = 0; e < 2; ++e) {
+      float x = e ? boxes[j].hi[axis] : boxes[j].lo[axis];
+      // The first plane above x, walking from the previous box's (neighbours share planes)
+      int k = near[e] < m ? near[e] : m;
+      while (k > 0 && pos[k - 1] > x) --k;
+      while (k < m && !(pos[k] > x)) ++k;
+      if (k == 0 || pos[k - 1] != x) {
+        for (int q = m; q > k; --q) {
+          pos[q] = pos[q - 1];
+          starts[q] = starts[q - 1];
+          ends[q] = ends[q - 1];
+        }
+        pos[k] = x;
+        starts[k] = ends[k] = 0;
+        ++m;
+      } else {
+        --k;
+      }
+      near[e] = k;
+      (e ? ends[k] : starts[k]) |= uint64_t(1) << j;
+    }
+  return m;
+}
+
+// The CPU's sort, and the sixteen-lane one (only where ZhouLoopsInLanes()).
+int SortPlanesCpu(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends);
+int SortPlanesAvx512(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends);
 
 }  // namespace zhou
 }  // namespace sheer

@@ -1,9 +1,11 @@
 // The Zhou build's loops in AVX-512 lanes (kdtree/zhou_lanes.h) give the scalar loops' results bit
-// for bit: the small stage's sweep (eight planes at a time: best plane, cost, index and counts) and
-// the large stage's tally of a chunk's boxes (sixteen at a time: every count).
+// for bit: the small stage's sweep (eight planes at a time: best plane, cost, index and counts), its
+// sort of the candidate planes (sixteen faces ranked at a time: every plane and mask) and the large
+// stage's tally of a chunk's boxes (sixteen at a time: every count).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -130,6 +132,61 @@ TEST(LargeBins, LanesGiveTheScalarTallyBitForBit) {
   }
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(on_planes, 100000) << "too few faces on the planes";
+}
+
+// A small root's boxes along one axis: faces on a coarse grid (neighbours share them), flat boxes,
+// and faces at -0 and +0, which merge into one plane that keeps the first face's sign. Both sorts
+// give strictly increasing planes, each box's low face in one plane's starts and its high face in
+// one plane's ends, and the lanes the scalar sort's planes bit for bit.
+TEST(SmallPlanes, LanesGiveTheScalarSortBitForBit) {
+  constexpr int kMax = 2 * int(kLargeNodeSize);
+  Rng rng(6);
+  int mismatches = 0, bad = 0, signed_zeros = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    int n = 1 + int(rng.NextU32() % kLargeNodeSize), axis = int(rng.NextU32() % 3);
+    float grid = rng.Uniform() < 0.5f ? 8.0f : 200.0f;
+    std::vector<Aabb> boxes(static_cast<size_t>(n));
+    for (Aabb& b : boxes) {
+      auto face = [&] {
+        float x = float(int(rng.NextU32() % uint32_t(grid)) - int(grid) / 2) / grid;
+        return x == 0 && rng.Uniform() < 0.5f ? -0.0f : x;
+      };
+      float lo = face(), hi = rng.Uniform() < 0.2f ? lo : face();
+      b.lo[axis] = std::min(lo, hi);
+      b.hi[axis] = std::max(lo, hi);
+      signed_zeros += std::signbit(b.lo[axis]) || std::signbit(b.hi[axis]);
+    }
+    float pos[2][kMax];
+    uint64_t starts[2][kMax], ends[2][kMax];
+    int m[2] = {SortPlanes(boxes.data(), n, axis, pos[0], starts[0], ends[0]), 0};
+    for (int s = 0; s < 2 && s <= int(ZhouLoopsInLanes()); ++s) {
+      if (s == 1) m[1] = SortPlanesAvx512(boxes.data(), n, axis, pos[1], starts[1], ends[1]);
+      uint64_t started = 0, ended = 0;
+      for (int k = 0; k < m[s]; ++k) {
+        bad += k > 0 && !(pos[s][k - 1] < pos[s][k]);
+        bad += (started & starts[s][k]) != 0 || (ended & ends[s][k]) != 0;
+        started |= starts[s][k];
+        ended |= ends[s][k];
+        for (int j = 0; j < n; ++j) {
+          uint64_t bit = uint64_t(1) << j;
+          bad += bool(starts[s][k] & bit) != (boxes[size_t(j)].lo[axis] == pos[s][k]);
+          bad += bool(ends[s][k] & bit) != (boxes[size_t(j)].hi[axis] == pos[s][k]);
+        }
+      }
+      uint64_t all = n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1;
+      bad += started != all || ended != all;
+    }
+    if (ZhouLoopsInLanes() &&
+        (m[0] != m[1] || std::memcmp(pos[0], pos[1], sizeof(float) * size_t(m[0])) != 0 ||
+         std::memcmp(starts[0], starts[1], sizeof(uint64_t) * size_t(m[0])) != 0 ||
+         std::memcmp(ends[0], ends[1], sizeof(uint64_t) * size_t(m[0])) != 0) &&
+        mismatches++ == 0)
+      ADD_FAILURE() << "trial " << trial << ": " << n << " boxes sort differently";
+  }
+  EXPECT_EQ(bad, 0) << "planes out of order or a face in the wrong plane";
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(signed_zeros, 1000) << "too few faces at -0";
+  if (!ZhouLoopsInLanes()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar sort was checked";
 }
 
 }  // namespace
