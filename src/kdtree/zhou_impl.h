@@ -91,13 +91,13 @@ SHEER_CPU_GPU inline uint32_t ChildBadSplits(uint32_t parent_bad, uint32_t cut, 
   return parent_bad + (cut == 0 && larger >= parent ? 1u : 0u);
 }
 
-// Child cell of a split node (side 0: below the plane).
-SHEER_CPU_GPU inline Aabb ChildCell(Aabb cell, int axis, float split, int side) {
-  if (side == 0)
-    cell.hi[axis] = split;
-  else
-    cell.lo[axis] = split;
-  return cell;
+// Child cell of a split node (side 0: below the plane). Each coordinate picked rather than one
+// written by index: a cell written a float at a time is read back in wider pieces, and each such
+// load waits for the stores to retire.
+SHEER_CPU_GPU inline Aabb ChildCell(const Aabb& cell, int axis, float split, int side) {
+  auto pick = [&](float v, int a, int s) { return a == axis && s == side ? split : v; };
+  return {{pick(cell.lo.x, 0, 1), pick(cell.lo.y, 1, 1), pick(cell.lo.z, 2, 1)},
+          {pick(cell.hi.x, 0, 0), pick(cell.hi.y, 1, 0), pick(cell.hi.z, 2, 0)}};
 }
 
 // Which side of a candidate plane a (clipped) triangle box belongs to. A box lying flat in the
@@ -954,8 +954,15 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
       // The right child's boxes onto the pool, the left child's stay in place
       uint64_t clipped_above = clipped & set_above;
       bool to_pool = pool_top + uint32_t(Popcount(clipped_above)) <= kPoolSize;
+      // Field by field: an aggregate is built in a temporary and copied in pieces other than its
+      // stores' (each load then waits for the stores to retire)
       Item& above = stack[sp++];
-      above = {set_above, clipped_above, cell_above, it.depth + 1, me, to_pool ? pool_top : kBoxesReclip, {}};
+      above.set = set_above;
+      above.clipped = clipped_above;
+      above.cell = cell_above;
+      above.depth = it.depth + 1;
+      above.parent = me;
+      above.boxes = to_pool ? pool_top : kBoxesReclip;
       if (to_pool)
         for (uint64_t bits = clipped_above; bits; bits &= bits - 1) {
           int j = LowestBit(bits);
