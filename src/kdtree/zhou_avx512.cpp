@@ -1,7 +1,7 @@
-// The Zhou build's loops in AVX-512 lanes (zhou_lanes.h). The sweep: eight planes at a time,
+// The Zhou build's loops in AVX-512 lanes (zhou_lanes.h). The sweep: sixteen planes at a time,
 // each plane's counts by the vector popcount, its area terms, lower bound and cost with the scalar
 // sweep's float operations in the same order (this unit is built without fused multiply-adds),
-// then the eight taken as the scalar sweep takes them one by one (stop at the first whose bound
+// then the sixteen taken as the scalar sweep takes them one by one (stop at the first whose bound
 // reaches the best so far, keep each owned plane that beats it) in lanes too, by running minima
 // (a branch per plane mispredicted). The tally: sixteen boxes at a time, each
 // lane's nearest plane and side test as PlanesBelow computes them, then the counts one by one. The
@@ -21,48 +21,58 @@ namespace zhou {
 
 void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best) {
   const __m512i plain = _mm512_set1_epi64(int64_t(a.plain));
-  const __m256 two = _mm256_set1_ps(2.0f), lo = _mm256_set1_ps(a.lo), hi = _mm256_set1_ps(a.hi);
-  const __m256 face = _mm256_set1_ps(a.face), perimeter = _mm256_set1_ps(a.perimeter);
-  const __m256 traversal = _mm256_set1_ps(kTraversalCost), intersect = _mm256_set1_ps(kIntersectCost);
-  const __m256 inv_area = _mm256_set1_ps(a.inv_area), bound_scale = _mm256_set1_ps(a.bound);
-  const __m256i shift1 = _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6), shift2 = _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5);
-  const __m256i shift4 = _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 2, 3);
-  for (int k = begin; k < end; k += 8) {
-    int n = end - k < 8 ? end - k : 8;
-    __mmask8 m = __mmask8((1u << n) - 1);
-    __m512i below = _mm512_and_si512(_mm512_maskz_loadu_epi64(m, a.below + k), plain);
-    __m512i above = _mm512_and_si512(_mm512_maskz_loadu_epi64(m, a.above + k), plain);
-    __mmask8 owned = _mm512_mask_test_epi64_mask(m, _mm512_maskz_loadu_epi64(m, a.owner + k), plain);
-    __m512i nb = _mm512_popcnt_epi64(below), na = _mm512_popcnt_epi64(above);
-    __m256 nbf = _mm512_cvtepi64_ps(nb), naf = _mm512_cvtepi64_ps(na);
-    __m256 s = _mm256_maskz_loadu_ps(m, a.pos + k);
+  const __m512 two = _mm512_set1_ps(2.0f), lo = _mm512_set1_ps(a.lo), hi = _mm512_set1_ps(a.hi);
+  const __m512 face = _mm512_set1_ps(a.face), perimeter = _mm512_set1_ps(a.perimeter);
+  const __m512 traversal = _mm512_set1_ps(kTraversalCost), intersect = _mm512_set1_ps(kIntersectCost);
+  const __m512 inv_area = _mm512_set1_ps(a.inv_area), bound_scale = _mm512_set1_ps(a.bound);
+  const __m512 infinity = _mm512_set1_ps(kInfinity);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  // Lane j - d (lane 0 where j < d)
+  auto back = [&](int d) {
+    return _mm512_max_epi32(_mm512_sub_epi32(lane, _mm512_set1_epi32(d)), _mm512_setzero_si512());
+  };
+  const __m512i shift1 = back(1), shift2 = back(2), shift4 = back(4), shift8 = back(8);
+  // The popcounts of eight planes' masks of triangles in the node, as floats
+  auto counts = [&](const uint64_t* masks, __mmask8 m) {
+    return _mm512_cvtepi64_ps(_mm512_popcnt_epi64(_mm512_and_si512(_mm512_maskz_loadu_epi64(m, masks), plain)));
+  };
+  for (int k = begin; k < end; k += 16) {
+    int n = end - k < 16 ? end - k : 16;
+    __mmask16 m = __mmask16((1u << n) - 1);
+    __mmask8 m0 = __mmask8(m), m1 = __mmask8(m >> 8);
+    __m512 nbf = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.below + k, m0)), counts(a.below + k + 8, m1), 1);
+    __m512 naf = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.above + k, m0)), counts(a.above + k + 8, m1), 1);
+    __mmask16 owned =
+        __mmask16(unsigned(_mm512_mask_test_epi64_mask(m0, _mm512_maskz_loadu_epi64(m0, a.owner + k), plain)) |
+                  unsigned(_mm512_mask_test_epi64_mask(m1, _mm512_maskz_loadu_epi64(m1, a.owner + k + 8), plain)) << 8);
+    __m512 s = _mm512_maskz_loadu_ps(m, a.pos + k);
     // 2 (face + perimeter (s - lo)), and the same above
-    __m256 area_below = _mm256_mul_ps(two, _mm256_add_ps(face, _mm256_mul_ps(perimeter, _mm256_sub_ps(s, lo))));
-    __m256 area_above = _mm256_mul_ps(two, _mm256_add_ps(face, _mm256_mul_ps(perimeter, _mm256_sub_ps(hi, s))));
-    __m256 nb_area = _mm256_mul_ps(nbf, area_below);
-    __m256 bound = _mm256_add_ps(traversal, _mm256_mul_ps(nb_area, bound_scale));
-    __m256 sum = _mm256_add_ps(nb_area, _mm256_mul_ps(naf, area_above));
-    __m256 cost = _mm256_add_ps(traversal, _mm256_mul_ps(_mm256_mul_ps(intersect, sum), inv_area));
+    __m512 area_below = _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(s, lo))));
+    __m512 area_above = _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(hi, s))));
+    __m512 nb_area = _mm512_mul_ps(nbf, area_below);
+    __m512 bound = _mm512_add_ps(traversal, _mm512_mul_ps(nb_area, bound_scale));
+    __m512 sum = _mm512_add_ps(nb_area, _mm512_mul_ps(naf, area_above));
+    __m512 cost = _mm512_add_ps(traversal, _mm512_mul_ps(_mm512_mul_ps(intersect, sum), inv_area));
     // The planes in order as the scalar sweep takes them: the best before plane j is the running
-    // minimum of the owned planes' costs before it (min_before, by three shifts); the sweep stops at
+    // minimum of the owned planes' costs before it (min_before, by four shifts); the sweep stops at
     // the first plane whose bound reaches it, and the best is the last plane before that one to
     // beat it
-    const __m256 infinity = _mm256_set1_ps(kInfinity), start = _mm256_set1_ps(best->cost);
-    __m256 min_to = _mm256_mask_mov_ps(infinity, owned, cost);
-    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xfe, shift1, min_to));
-    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xfc, shift2, min_to));
-    min_to = _mm256_min_ps(min_to, _mm256_mask_permutexvar_ps(infinity, 0xf0, shift4, min_to));
-    __m256 min_before = _mm256_min_ps(_mm256_mask_permutexvar_ps(infinity, 0xfe, shift1, min_to), start);
-    unsigned stop = unsigned(_mm256_cmp_ps_mask(bound, min_before, _CMP_GE_OQ)) | (~unsigned(m) & 0xffu) | 0x100u;
+    __m512 min_to = _mm512_mask_mov_ps(infinity, owned, cost);
+    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffe, shift1, min_to));
+    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffc, shift2, min_to));
+    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfff0, shift4, min_to));
+    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xff00, shift8, min_to));
+    __m512 min_before =
+        _mm512_min_ps(_mm512_mask_permutexvar_ps(infinity, 0xfffe, shift1, min_to), _mm512_set1_ps(best->cost));
+    unsigned stop = unsigned(_mm512_cmp_ps_mask(bound, min_before, _CMP_GE_OQ)) | (~unsigned(m) & 0xffffu) | 0x10000u;
     unsigned before_stop = (1u << __builtin_ctz(stop)) - 1;
-    unsigned better = unsigned(owned & _mm256_cmp_ps_mask(cost, min_before, _CMP_LT_OQ)) & before_stop;
+    unsigned better = unsigned(owned & _mm512_cmp_ps_mask(cost, min_before, _CMP_LT_OQ)) & before_stop;
     if (better) {
       int j = 31 - __builtin_clz(better);
-      alignas(32) float costs[8];
-      alignas(64) int64_t nbs[8], nas[8];
-      _mm256_store_ps(costs, cost);
-      _mm512_store_epi64(nbs, nb);
-      _mm512_store_epi64(nas, na);
+      alignas(64) float costs[16], nbs[16], nas[16];
+      _mm512_store_ps(costs, cost);
+      _mm512_store_ps(nbs, nbf);
+      _mm512_store_ps(nas, naf);
       *best = {costs[j], k + j, int(nbs[j]), int(nas[j])};
     }
     if (before_stop < unsigned(m)) return;

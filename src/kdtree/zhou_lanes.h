@@ -7,7 +7,7 @@
 //   by Eq. (6) with the node's triangles below and above it, until the cost's lower bound reaches
 //   the best so far (no later plane can win then). A plane none of the node's triangles owns is
 //   scored but no candidate. SweepPlanes (zhou_impl.h) is the sweep for every backend; the CPU's
-//   SweepPlanesCpu takes eight planes at a time where the CPU has AVX-512 with its popcount.
+//   SweepPlanesCpu takes sixteen planes at a time where the CPU has AVX-512 with its popcount.
 // - The large-node stage's binning of a chunk of references (TallyBins): per axis, the first of
 //   the node's planes each box is below of and the first it is not above of, counted per plane;
 //   the CPU's TallyBinsCpu takes sixteen boxes at a time.
@@ -40,7 +40,7 @@ struct SweepBest {
 // Whether the loops below run in lanes on this CPU (AVX-512 F, DQ, VL and VPOPCNTDQ).
 bool ZhouLoopsInLanes();
 
-// The CPU's sweep, and the eight-lane sweep (only where ZhouLoopsInLanes()).
+// The CPU's sweep, and the sixteen-lane sweep (only where ZhouLoopsInLanes()).
 void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best);
 void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best);
 

@@ -1,5 +1,5 @@
 // The Zhou build's loops in AVX-512 lanes (kdtree/zhou_lanes.h) give the scalar loops' results bit
-// for bit: the small stage's sweep (eight planes at a time: best plane, cost, index and counts), its
+// for bit: the small stage's sweep (sixteen planes at a time: best plane, cost, index and counts), its
 // sort of the candidate planes (sixteen faces ranked at a time: every plane and mask) and the large
 // stage's tally of a chunk's boxes (sixteen at a time: every count).
 #include <gtest/gtest.h>
