@@ -17,14 +17,14 @@ bool ZhouLoopsInLanes() {
 #endif
 }
 
-void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best) {
+void SweepAxesCpu(const SweepNode& node, SweepBest* best, int* axis) {
 #if defined(__x86_64__) && defined(__GNUC__)
   if (ZhouLoopsInLanes()) {
-    SweepPlanesAvx512(a, begin, end, best);
+    SweepAxesAvx512(node, best, axis);
     return;
   }
 #endif
-  SweepPlanes(a, begin, end, best);
+  SweepAxes(node, best, axis);
 }
 
 void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {

@@ -3,10 +3,12 @@
 // sweep's float operations in the same order (this unit is built without fused multiply-adds),
 // then the sixteen taken as the scalar sweep takes them one by one (stop at the first whose bound
 // reaches the best so far, keep each owned plane that beats it) in lanes too, by running minima
-// (a branch per plane mispredicted). The tally: sixteen boxes at a time, each
-// lane's nearest plane and side test as PlanesBelow computes them, then the counts one by one. The
-// sort: each face's rank, the number of faces below it, sixteen faces at a time; a face's plane is
-// the slot of its rank (equal faces share one), and the planes are the filled slots in order.
+// (a branch per plane mispredicted); the first sixteen planes of all three axes are scored before
+// the first axis is taken, since only the taking waits for the best so far. The tally: sixteen
+// boxes at a time, each lane's nearest plane and side test as PlanesBelow computes them, then the
+// counts one by one. The sort: each face's rank, the number of faces below it, sixteen faces at a
+// time; a face's plane is the slot of its rank (equal faces share one), and the planes are the
+// filled slots in order.
 #include "kdtree/zhou_lanes.h"
 
 #include "kdtree/kdtree.h"
@@ -19,63 +21,99 @@ SHEER_TARGET_BEGIN("avx512f,avx512dq,avx512vl,avx512vpopcntdq")
 namespace sheer {
 namespace zhou {
 
-void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best) {
+namespace {
+
+// Sixteen planes [k, k + 16) of an axis (those before end), scored: per plane the triangles below
+// and above, the lower bound and the cost, with the scalar sweep's float operations in order, and
+// the running minimum of the owned planes' costs up to each (by four shifts), none of which
+// depends on the best so far.
+struct SweepBlock {
+  __m512 below, above, bound, cost, min_to;
+  unsigned owned, lanes;
+};
+
+// (Filled in place: GCC warns of a vector type returned by value, whose ABI changes with AVX-512.)
+inline void ScoreBlock(const SweepAxis& a, int k, int end, SweepBlock* out) {
   const __m512i plain = _mm512_set1_epi64(int64_t(a.plain));
-  const __m512 two = _mm512_set1_ps(2.0f), lo = _mm512_set1_ps(a.lo), hi = _mm512_set1_ps(a.hi);
-  const __m512 face = _mm512_set1_ps(a.face), perimeter = _mm512_set1_ps(a.perimeter);
+  const __m512 two = _mm512_set1_ps(2.0f), infinity = _mm512_set1_ps(kInfinity);
   const __m512 traversal = _mm512_set1_ps(kTraversalCost), intersect = _mm512_set1_ps(kIntersectCost);
-  const __m512 inv_area = _mm512_set1_ps(a.inv_area), bound_scale = _mm512_set1_ps(a.bound);
-  const __m512 infinity = _mm512_set1_ps(kInfinity);
-  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  // Lane j - d (lane 0 where j < d)
-  auto back = [&](int d) {
-    return _mm512_max_epi32(_mm512_sub_epi32(lane, _mm512_set1_epi32(d)), _mm512_setzero_si512());
-  };
-  const __m512i shift1 = back(1), shift2 = back(2), shift4 = back(4), shift8 = back(8);
+  const __m512 face = _mm512_set1_ps(a.face), perimeter = _mm512_set1_ps(a.perimeter);
   // The popcounts of eight planes' masks of triangles in the node, as floats
   auto counts = [&](const uint64_t* masks, __mmask8 m) {
     return _mm512_cvtepi64_ps(_mm512_popcnt_epi64(_mm512_and_si512(_mm512_maskz_loadu_epi64(m, masks), plain)));
   };
-  for (int k = begin; k < end; k += 16) {
-    int n = end - k < 16 ? end - k : 16;
-    __mmask16 m = __mmask16((1u << n) - 1);
-    __mmask8 m0 = __mmask8(m), m1 = __mmask8(m >> 8);
-    __m512 nbf = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.below + k, m0)), counts(a.below + k + 8, m1), 1);
-    __m512 naf = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.above + k, m0)), counts(a.above + k + 8, m1), 1);
-    __mmask16 owned =
-        __mmask16(unsigned(_mm512_mask_test_epi64_mask(m0, _mm512_maskz_loadu_epi64(m0, a.owner + k), plain)) |
-                  unsigned(_mm512_mask_test_epi64_mask(m1, _mm512_maskz_loadu_epi64(m1, a.owner + k + 8), plain)) << 8);
-    __m512 s = _mm512_maskz_loadu_ps(m, a.pos + k);
-    // 2 (face + perimeter (s - lo)), and the same above
-    __m512 area_below = _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(s, lo))));
-    __m512 area_above = _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(hi, s))));
-    __m512 nb_area = _mm512_mul_ps(nbf, area_below);
-    __m512 bound = _mm512_add_ps(traversal, _mm512_mul_ps(nb_area, bound_scale));
-    __m512 sum = _mm512_add_ps(nb_area, _mm512_mul_ps(naf, area_above));
-    __m512 cost = _mm512_add_ps(traversal, _mm512_mul_ps(_mm512_mul_ps(intersect, sum), inv_area));
-    // The planes in order as the scalar sweep takes them: the best before plane j is the running
-    // minimum of the owned planes' costs before it (min_before, by four shifts); the sweep stops at
-    // the first plane whose bound reaches it, and the best is the last plane before that one to
-    // beat it
-    __m512 min_to = _mm512_mask_mov_ps(infinity, owned, cost);
-    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffe, shift1, min_to));
-    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffc, shift2, min_to));
-    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfff0, shift4, min_to));
-    min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xff00, shift8, min_to));
-    __m512 min_before =
-        _mm512_min_ps(_mm512_mask_permutexvar_ps(infinity, 0xfffe, shift1, min_to), _mm512_set1_ps(best->cost));
-    unsigned stop = unsigned(_mm512_cmp_ps_mask(bound, min_before, _CMP_GE_OQ)) | (~unsigned(m) & 0xffffu) | 0x10000u;
-    unsigned before_stop = (1u << __builtin_ctz(stop)) - 1;
-    unsigned better = unsigned(owned & _mm512_cmp_ps_mask(cost, min_before, _CMP_LT_OQ)) & before_stop;
-    if (better) {
-      int j = 31 - __builtin_clz(better);
-      alignas(64) float costs[16], nbs[16], nas[16];
-      _mm512_store_ps(costs, cost);
-      _mm512_store_ps(nbs, nbf);
-      _mm512_store_ps(nas, naf);
-      *best = {costs[j], k + j, int(nbs[j]), int(nas[j])};
+  // Lane j - d (lane 0 where j < d)
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  auto back = [&](int d) {
+    return _mm512_max_epi32(_mm512_sub_epi32(lane, _mm512_set1_epi32(d)), _mm512_setzero_si512());
+  };
+  SweepBlock& b = *out;
+  int n = end - k < 0 ? 0 : end - k < 16 ? end - k : 16;
+  b.lanes = (1u << n) - 1;
+  __mmask8 m0 = __mmask8(b.lanes), m1 = __mmask8(b.lanes >> 8);
+  b.below = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.below + k, m0)), counts(a.below + k + 8, m1), 1);
+  b.above = _mm512_insertf32x8(_mm512_castps256_ps512(counts(a.above + k, m0)), counts(a.above + k + 8, m1), 1);
+  b.owned = unsigned(_mm512_mask_test_epi64_mask(m0, _mm512_maskz_loadu_epi64(m0, a.owner + k), plain)) |
+            unsigned(_mm512_mask_test_epi64_mask(m1, _mm512_maskz_loadu_epi64(m1, a.owner + k + 8), plain)) << 8;
+  __m512 s = _mm512_maskz_loadu_ps(__mmask16(b.lanes), a.pos + k);
+  // 2 (face + perimeter (s - lo)), and the same above
+  __m512 area_below =
+      _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(s, _mm512_set1_ps(a.lo)))));
+  __m512 area_above =
+      _mm512_mul_ps(two, _mm512_add_ps(face, _mm512_mul_ps(perimeter, _mm512_sub_ps(_mm512_set1_ps(a.hi), s))));
+  __m512 nb_area = _mm512_mul_ps(b.below, area_below);
+  b.bound = _mm512_add_ps(traversal, _mm512_mul_ps(nb_area, _mm512_set1_ps(a.bound)));
+  __m512 sum = _mm512_add_ps(nb_area, _mm512_mul_ps(b.above, area_above));
+  b.cost = _mm512_add_ps(traversal, _mm512_mul_ps(_mm512_mul_ps(intersect, sum), _mm512_set1_ps(a.inv_area)));
+  __m512 min_to = _mm512_mask_mov_ps(infinity, __mmask16(b.owned), b.cost);
+  min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffe, back(1), min_to));
+  min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffc, back(2), min_to));
+  min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfff0, back(4), min_to));
+  b.min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xff00, back(8), min_to));
+}
+
+// Takes a block's planes as the scalar sweep takes them one by one: the best before plane j is the
+// running minimum before it or the best so far; the sweep stops at the first plane whose bound
+// reaches that, and the best is the last plane before it to beat it. Returns whether it stopped.
+inline bool TakeBlock(const SweepBlock& b, int k, SweepBest* best) {
+  const __m512 infinity = _mm512_set1_ps(kInfinity);
+  const __m512i back1 = _mm512_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14);
+  __m512 before =
+      _mm512_min_ps(_mm512_mask_permutexvar_ps(infinity, 0xfffe, back1, b.min_to), _mm512_set1_ps(best->cost));
+  unsigned stop = unsigned(_mm512_cmp_ps_mask(b.bound, before, _CMP_GE_OQ)) | (~b.lanes & 0xffffu) | 0x10000u;
+  unsigned before_stop = (1u << __builtin_ctz(stop)) - 1;
+  unsigned better = b.owned & unsigned(_mm512_cmp_ps_mask(b.cost, before, _CMP_LT_OQ)) & before_stop;
+  if (better) {
+    int j = 31 - __builtin_clz(better);
+    alignas(64) float costs[16], below[16], above[16];
+    _mm512_store_ps(costs, b.cost);
+    _mm512_store_ps(below, b.below);
+    _mm512_store_ps(above, b.above);
+    *best = {costs[j], k + j, int(below[j]), int(above[j])};
+  }
+  return before_stop < b.lanes;
+}
+
+}  // namespace
+
+void SweepAxesAvx512(const SweepNode& node, SweepBest* best, int* axis) {
+  // The first sixteen planes of each axis scored before any is taken (their operations overlap;
+  // an axis the best skips wastes its block), then the axes taken one after another
+  SweepBlock first[3];
+  for (int a = 0; a < 3; ++a) ScoreBlock(node.axis[a], node.begin[a], node.end[a], &first[a]);
+  for (int a = 0; a < 3; ++a) {
+    if (node.floor[a] >= best->cost) continue;
+    SweepBest found{best->cost, -1, 0, 0};
+    bool stopped = TakeBlock(first[a], node.begin[a], &found);
+    for (int k = node.begin[a] + 16; !stopped && k < node.end[a]; k += 16) {
+      SweepBlock next;
+      ScoreBlock(node.axis[a], k, node.end[a], &next);
+      stopped = TakeBlock(next, k, &found);
     }
-    if (before_stop < unsigned(m)) return;
+    if (found.k >= 0) {
+      *best = found;
+      *axis = a;
+    }
   }
 }
 

@@ -166,7 +166,7 @@ struct BinCounts {
   }
 };
 
-SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, SweepBest* best);
+SHEER_CPU_GPU inline void SweepAxes(const SweepNode& node, SweepBest* best, int* axis);
 
 // The large stage's tally and the small stage's sort and sweep as each backend runs them (zhou_lanes.h): on
 // the CPU in lanes where it can.
@@ -175,9 +175,7 @@ struct BuildLoops {
   SHEER_CPU_GPU static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
     TallyBins(p, boxes, begin, end, t);
   }
-  SHEER_CPU_GPU static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) {
-    SweepPlanes(a, begin, end, best);
-  }
+  SHEER_CPU_GPU static void Sweep(const SweepNode& node, SweepBest* best, int* axis) { SweepAxes(node, best, axis); }
   SHEER_CPU_GPU static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
     return SortPlanes(boxes, n, axis, pos, starts, ends);
   }
@@ -187,7 +185,7 @@ struct BuildLoops<CpuBackend> {
   static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
     TallyBinsCpu(p, boxes, begin, end, t);
   }
-  static void Sweep(const SweepAxis& a, int begin, int end, SweepBest* best) { SweepPlanesCpu(a, begin, end, best); }
+  static void Sweep(const SweepNode& node, SweepBest* best, int* axis) { SweepAxesCpu(node, best, axis); }
   static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
     return SortPlanesCpu(boxes, n, axis, pos, starts, ends);
   }
@@ -691,7 +689,7 @@ void HandOffLevel(ZhouBuffers<B>& z, int cur, uint32_t nodes, uint32_t refs) {
   });
 }
 
-// The sweep of sweep.h, one plane at a time.
+// The sweep along one axis (zhou_lanes.h), one plane at a time.
 SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, SweepBest* best) {
   for (int k = begin; k < end; ++k) {
     bool owned = (a.owner[k] & a.plain) != 0;
@@ -703,6 +701,19 @@ SHEER_CPU_GPU inline void SweepPlanes(const SweepAxis& a, int begin, int end, Sw
     float area_above = 2 * (a.face + a.perimeter * (a.hi - s));
     float cost = kTraversalCost + kIntersectCost * (float(nb) * area_below + float(na) * area_above) * a.inv_area;
     if (cost < best->cost && owned) *best = {cost, k, nb, na};
+  }
+}
+
+// The sweeps of a node's axes one after another from the best so far.
+SHEER_CPU_GPU inline void SweepAxes(const SweepNode& node, SweepBest* best, int* axis) {
+  for (int a = 0; a < 3; ++a) {
+    if (node.floor[a] >= best->cost) continue;
+    SweepBest found{best->cost, -1, 0, 0};
+    SweepPlanes(node.axis[a], node.begin[a], node.end[a], &found);
+    if (found.k >= 0) {
+      *best = found;
+      *axis = a;
+    }
   }
 }
 
@@ -839,12 +850,36 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
         float inv_area = 1.0f / area;
         // Lower bounds of the cost, a little low so rounding never skips a plane that would win
         float bound_scale = kIntersectCost * inv_area * (1 - kBoundSlack);
-        for (int axis = 0; axis < 3; ++axis) {
+        // Every triangle is on one side at least, and each side's area is at least 2 face
+        auto floor_of = [&](float face) { return kTraversalCost + float(count) * 2 * face * bound_scale; };
+        // No clipped triangle: the plain sweep of the three axes
+        if (it.clipped == 0) {
+          SweepNode node;
+          for (int axis = 0; axis < 3; ++axis) {
+            int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u, c = axis * kAxisCandidates;
+            float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
+            node.axis[axis] = {cand_pos + c, cand_below + c,   cand_above + c,   cand_owner + c,
+                               plain,        it.cell.lo[axis], it.cell.hi[axis], face,
+                               perimeter,    inv_area,         bound_scale};
+            node.begin[axis] = it.range[axis][0];
+            node.end[axis] = it.range[axis][1];
+            node.floor[axis] = floor_of(face);
+          }
+          SweepBest found{best, -1, 0, 0};
+          BuildLoops<B>::Sweep(node, &found, &best_axis);
+          if (best_axis >= 0) {
+            best = found.cost;
+            best_s = cand_pos[best_axis * kAxisCandidates + found.k];
+            best_below = found.below;
+            best_above = found.above;
+            best_k = found.k;
+          }
+        }
+        for (int axis = 0; axis < 3 && it.clipped != 0; ++axis) {
           int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
           float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
           float lo = it.cell.lo[axis], hi = it.cell.hi[axis];
-          // Every triangle is on one side at least, and each side's area is at least 2 face
-          if (kTraversalCost + float(count) * 2 * face * bound_scale >= best) continue;
+          if (floor_of(face) >= best) continue;
           planes.Gather(exact, it.clipped, axis);
           auto area_below_of = [&](float s) { return 2 * (face + perimeter * (s - lo)); };
           auto score = [&](float s, int k, int nb, int na, float area_below, bool candidate) {
@@ -859,23 +894,6 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
               best_k = k;
             }
           };
-          // No clipped triangle: the plain sweep
-          if (planes.n == 0) {
-            int c = axis * kAxisCandidates;
-            SweepAxis sweep{cand_pos + c, cand_below + c, cand_above + c, cand_owner + c, plain,      lo,
-                            hi,           face,           perimeter,      inv_area,       bound_scale};
-            SweepBest found{best, -1, 0, 0};
-            BuildLoops<B>::Sweep(sweep, it.range[axis][0], it.range[axis][1], &found);
-            if (found.k >= 0) {
-              best = found.cost;
-              best_axis = axis;
-              best_s = cand_pos[c + found.k];
-              best_below = found.below;
-              best_above = found.above;
-              best_k = found.k;
-            }
-            continue;
-          }
           // The clipped triangles counted with cursors: both loops visit planes in increasing order
           ClippedCursor at;
           for (int k = it.range[axis][0]; k < it.range[axis][1]; ++k) {

@@ -2,12 +2,13 @@
 // (zhou_avx512.cpp), each with the scalar loop's float operations in the same order (that unit is
 // built without fused multiply-adds), so the results are the scalar loop's bit for bit:
 //
-// - The small-node stage's sweep (zhou_impl.h) along one axis where none of the node's triangles
-//   is clipped: the candidate planes k in [begin, end) of the axis in increasing order, each scored
+// - The small-node stage's sweep (zhou_impl.h) of a node none of whose triangles is clipped: axis
+//   after axis, the candidate planes k in [begin, end) of the axis in increasing order, each scored
 //   by Eq. (6) with the node's triangles below and above it, until the cost's lower bound reaches
 //   the best so far (no later plane can win then). A plane none of the node's triangles owns is
-//   scored but no candidate. SweepPlanes (zhou_impl.h) is the sweep for every backend; the CPU's
-//   SweepPlanesCpu takes sixteen planes at a time where the CPU has AVX-512 with its popcount.
+//   scored but no candidate. SweepAxes (zhou_impl.h) is the sweep for every backend; the CPU's
+//   SweepAxesCpu scores sixteen planes at a time where the CPU has AVX-512 with its popcount, the
+//   first sixteen of all three axes before it takes any.
 // - The large-node stage's binning of a chunk of references (TallyBins): per axis, the first of
 //   the node's planes each box is below of and the first it is not above of, counted per plane;
 //   the CPU's TallyBinsCpu takes sixteen boxes at a time.
@@ -40,9 +41,19 @@ struct SweepBest {
 // Whether the loops below run in lanes on this CPU (AVX-512 F, DQ, VL and VPOPCNTDQ).
 bool ZhouLoopsInLanes();
 
-// The CPU's sweep, and the sixteen-lane sweep (only where ZhouLoopsInLanes()).
-void SweepPlanesCpu(const SweepAxis& a, int begin, int end, SweepBest* best);
-void SweepPlanesAvx512(const SweepAxis& a, int begin, int end, SweepBest* best);
+// A small node's axes for the sweep: per axis its planes [begin, end) and the floor of their costs
+// (every triangle is on one side at least, and each side's area is at least twice the face across
+// the axis): an axis whose floor is not below the best so far is not swept.
+struct SweepNode {
+  SweepAxis axis[3];
+  int begin[3], end[3];
+  float floor[3];
+};
+
+// The CPU's sweep of a node's axes, and the sixteen-lane one (only where ZhouLoopsInLanes()):
+// *best and *axis become the best plane's and its axis where one beats *best, else they stay.
+void SweepAxesCpu(const SweepNode& node, SweepBest* best, int* axis);
+void SweepAxesAvx512(const SweepNode& node, SweepBest* best, int* axis);
 
 // Binned SAH of a large node over the three axes: the triangles below and above each of
 // kLargeBins - 1 planes evenly spaced over each axis of the tight box; the middle plane is the

@@ -1,7 +1,8 @@
 // The Zhou build's loops in AVX-512 lanes (kdtree/zhou_lanes.h) give the scalar loops' results bit
-// for bit: the small stage's sweep (sixteen planes at a time: best plane, cost, index and counts), its
-// sort of the candidate planes (sixteen faces ranked at a time: every plane and mask) and the large
-// stage's tally of a chunk's boxes (sixteen at a time: every count).
+// for bit: the small stage's sweep of a node's three axes (sixteen planes at a time: best axis,
+// plane, cost, index and counts), its sort of the candidate planes (sixteen faces ranked at a
+// time: every plane and mask) and the large stage's tally of a chunk's boxes (sixteen at a time:
+// every count).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -67,29 +68,39 @@ SweepCase MakeCase(Rng& rng) {
   return c;
 }
 
+// A node of three such axes, each with a random range of its planes and a floor that skips it
+// now and then, from a best so far that is a leaf's cost or lower (stopping sweeps early).
 TEST(SmallSweep, LanesGiveTheScalarSweepBitForBit) {
   if (!ZhouLoopsInLanes()) GTEST_SKIP() << "this CPU has no AVX-512 popcount: the CPU sweeps one plane at a time";
   Rng rng(2024);
-  int found = 0, none = 0, mismatches = 0;
+  int found = 0, none = 0, later_axis = 0, mismatches = 0;
   for (int trial = 0; trial < 4000; ++trial) {
-    SweepCase c = MakeCase(rng);
-    int planes = int(c.pos.size());
-    int begin = int(rng.NextU32() % uint32_t(planes)), end = begin + int(rng.NextU32() % uint32_t(planes - begin + 1));
-    // The best so far: none yet (a leaf's cost), or a lower one that stops the sweep early
-    float start = float(__builtin_popcountll(c.axis.plain)) * (rng.Uniform() < 0.5f ? 1.0f : rng.Uniform());
+    SweepCase c[3] = {MakeCase(rng), MakeCase(rng), MakeCase(rng)};
+    SweepNode node;
+    for (int a = 0; a < 3; ++a) {
+      int planes = int(c[a].pos.size());
+      node.axis[a] = c[a].axis;
+      node.begin[a] = int(rng.NextU32() % uint32_t(planes));
+      node.end[a] = node.begin[a] + int(rng.NextU32() % uint32_t(planes - node.begin[a] + 1));
+      node.floor[a] = kTraversalCost + (rng.Uniform() < 0.8f ? 0.0f : 64 * rng.Uniform());
+    }
+    float start = float(__builtin_popcountll(c[0].axis.plain)) * (rng.Uniform() < 0.5f ? 1.0f : rng.Uniform());
     SweepBest scalar{start, -1, 0, 0}, lanes{start, -1, 0, 0};
-    SweepPlanes(c.axis, begin, end, &scalar);
-    SweepPlanesAvx512(c.axis, begin, end, &lanes);
+    int scalar_axis = -1, lanes_axis = -1;
+    SweepAxes(node, &scalar, &scalar_axis);
+    SweepAxesAvx512(node, &lanes, &lanes_axis);
     bool same = std::memcmp(&scalar.cost, &lanes.cost, sizeof(float)) == 0 && scalar.k == lanes.k &&
-                scalar.below == lanes.below && scalar.above == lanes.above;
+                scalar.below == lanes.below && scalar.above == lanes.above && scalar_axis == lanes_axis;
     if (!same && mismatches++ == 0)
-      ADD_FAILURE() << "trial " << trial << ": scalar k " << scalar.k << " cost " << scalar.cost << ", lanes k "
-                    << lanes.k << " cost " << lanes.cost;
+      ADD_FAILURE() << "trial " << trial << ": scalar axis " << scalar_axis << " k " << scalar.k << " cost "
+                    << scalar.cost << ", lanes axis " << lanes_axis << " k " << lanes.k << " cost " << lanes.cost;
     (scalar.k >= 0 ? found : none)++;
+    later_axis += scalar_axis > 0;
   }
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(found, 500) << "too few sweeps found a plane";
   EXPECT_GT(none, 100) << "too few sweeps found none";
+  EXPECT_GT(later_axis, 300) << "too few nodes split on a later axis than the first";
 }
 
 // A large node's planes over a tight box and a chunk of boxes: on a grid of the bin width (faces on
