@@ -208,29 +208,38 @@ int SortPlanesAvx512(const Aabb* boxes, int n, int axis, float* pos, uint64_t* s
     }
     _mm512_store_epi32(rank + g, _mm512_add_epi32(below0, below1));
   }
-  // The first face of each rank writes its slot; faces of equal value have the same rank
-  float slot_pos[kMaxFaces];
-  uint64_t slot_starts[kMaxFaces], slot_ends[kMaxFaces];
-  uint64_t filled[2] = {0, 0};
-  for (int i = 0; i < faces; ++i) {
-    int r = rank[i];
-    uint64_t bit = uint64_t(1) << (r & 63);
-    if (!(filled[r >> 6] & bit)) {
-      filled[r >> 6] |= bit;
-      slot_pos[r] = face[i];
-      slot_starts[r] = slot_ends[r] = 0;
-    }
-    (i & 1 ? slot_ends : slot_starts)[r] |= uint64_t(1) << (i >> 1);
+  // Each face writes its rank's slot (faces of equal value have the same rank), in reverse so that
+  // the last to write a slot's value is the first face of that value; no branch
+  alignas(64) float slot_pos[kMaxFaces];
+  alignas(64) uint64_t slot_mask[2][kMaxFaces];  // the boxes starting and ending there
+  for (int r = 0; r < faces; r += 8) {
+    _mm512_store_epi64(slot_mask[0] + r, _mm512_setzero_si512());
+    _mm512_store_epi64(slot_mask[1] + r, _mm512_setzero_si512());
   }
+  uint64_t filled[2] = {0, 0};
+  for (int i = faces - 1; i >= 0; --i) {
+    int r = rank[i];
+    slot_pos[r] = face[i];
+    slot_mask[i & 1][r] |= uint64_t(1) << (i >> 1);
+    filled[r >> 6] |= uint64_t(1) << (r & 63);
+  }
+  // The filled slots in order, sixteen slots at a time compressed
   int m = 0;
-  for (int w = 0; w < 2; ++w)
-    for (uint64_t bits = filled[w]; bits; bits &= bits - 1) {
-      int r = 64 * w + __builtin_ctzll(bits);
-      pos[m] = slot_pos[r];
-      starts[m] = slot_starts[r];
-      ends[m] = slot_ends[r];
-      ++m;
+  for (int r = 0; r < faces; r += 16) {
+    __mmask16 f = __mmask16(filled[r >> 6] >> (r & 63));
+    int count = __builtin_popcount(unsigned(f));
+    __m512 p = _mm512_maskz_compress_ps(f, _mm512_maskz_load_ps(f, slot_pos + r));
+    _mm512_mask_storeu_ps(pos + m, __mmask16((1u << count) - 1), p);
+    for (int h = 0; h < 2; ++h) {
+      __mmask8 fh = __mmask8(unsigned(f) >> (8 * h));
+      __mmask8 out = __mmask8((1u << __builtin_popcount(unsigned(fh))) - 1);
+      __m512i s0 = _mm512_maskz_compress_epi64(fh, _mm512_maskz_load_epi64(fh, slot_mask[0] + r + 8 * h));
+      __m512i s1 = _mm512_maskz_compress_epi64(fh, _mm512_maskz_load_epi64(fh, slot_mask[1] + r + 8 * h));
+      _mm512_mask_storeu_epi64(starts + m, out, s0);
+      _mm512_mask_storeu_epi64(ends + m, out, s1);
+      m += __builtin_popcount(unsigned(fh));
     }
+  }
   return m;
 }
 
