@@ -37,6 +37,14 @@ void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_
   TallyBins(p, boxes, begin, end, t);
 }
 
+SideCounts ClassifySidesCpu(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split, uint8_t* side,
+                            uint32_t* straddling) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (ZhouLoopsInLanes()) return ClassifySidesAvx512(boxes, begin, end, axis, split, side, straddling);
+#endif
+  return ClassifySides(boxes, begin, end, axis, split, side, straddling);
+}
+
 int SortPlanesCpu(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
 #if defined(__x86_64__) && defined(__GNUC__)
   if (ZhouLoopsInLanes()) return SortPlanesAvx512(boxes, n, axis, pos, starts, ends);

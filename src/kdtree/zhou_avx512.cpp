@@ -137,33 +137,41 @@ __m512i PlanesBelow16(const float* planes, __m512 f, __m512 x, __mmask16 or_equa
   return _mm512_mask_add_epi32(below, side, below, _mm512_set1_epi32(1));
 }
 
-}  // namespace
-
-void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
-  static_assert(sizeof(Aabb) == 6 * sizeof(float), "a box is its six floats");
-  // Face c of box j is float 6 j + c of the sixteen boxes' 96: in register pair (6 j + c) / 32, at
-  // (6 j + c) % 32 within it
+// Face c of sixteen consecutive boxes, from their 96 floats in six registers r: face c of box j is
+// float 6 j + c, in register pair (6 j + c) / 32, at (6 j + c) % 32 within it.
+struct BoxFaces16 {
   __m512i index[6];
   __mmask16 in_pair1[6], in_pair2[6];
+};
+
+void MakeBoxFaces16(BoxFaces16* f) {
+  static_assert(sizeof(Aabb) == 6 * sizeof(float), "a box is its six floats");
   for (int c = 0; c < 6; ++c) {
     __m512i at =
         _mm512_add_epi32(_mm512_mullo_epi32(_mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
                                             _mm512_set1_epi32(6)),
                          _mm512_set1_epi32(c));
-    index[c] = _mm512_and_si512(at, _mm512_set1_epi32(31));
+    f->index[c] = _mm512_and_si512(at, _mm512_set1_epi32(31));
     __m512i pair = _mm512_srli_epi32(at, 5);
-    in_pair1[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(1));
-    in_pair2[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(2));
+    f->in_pair1[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(1));
+    f->in_pair2[c] = _mm512_cmpeq_epi32_mask(pair, _mm512_set1_epi32(2));
   }
+}
+
+}  // namespace
+
+void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
+  BoxFaces16 faces;
+  MakeBoxFaces16(&faces);
   uint32_t k = begin;
   for (; k + 16 <= end; k += 16) {
     const float* f = &boxes[k].lo.x;
     __m512 r[6];
     for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
     auto face = [&](int c) {
-      __m512 v = _mm512_permutex2var_ps(r[0], index[c], r[1]);
-      v = _mm512_mask_mov_ps(v, in_pair1[c], _mm512_permutex2var_ps(r[2], index[c], r[3]));
-      return _mm512_mask_mov_ps(v, in_pair2[c], _mm512_permutex2var_ps(r[4], index[c], r[5]));
+      __m512 v = _mm512_permutex2var_ps(r[0], faces.index[c], r[1]);
+      v = _mm512_mask_mov_ps(v, faces.in_pair1[c], _mm512_permutex2var_ps(r[2], faces.index[c], r[3]));
+      return _mm512_mask_mov_ps(v, faces.in_pair2[c], _mm512_permutex2var_ps(r[4], faces.index[c], r[5]));
     };
     alignas(64) int32_t below[3][16], not_above[3][16];
     for (int a = 0; a < 3; ++a) {
@@ -182,6 +190,39 @@ void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint
       }
   }
   TallyBins(p, boxes, k, end, t);
+}
+
+SideCounts ClassifySidesAvx512(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split, uint8_t* side,
+                               uint32_t* straddling) {
+  BoxFaces16 faces;
+  MakeBoxFaces16(&faces);
+  const __m512 s = _mm512_set1_ps(split);
+  SideCounts n = {0, 0, 0};
+  uint32_t k = begin;
+  for (; k + 16 <= end; k += 16) {
+    const float* f = &boxes[k].lo.x;
+    __m512 r[6];
+    for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
+    auto face = [&](int c) {
+      __m512 v = _mm512_permutex2var_ps(r[0], faces.index[c], r[1]);
+      v = _mm512_mask_mov_ps(v, faces.in_pair1[c], _mm512_permutex2var_ps(r[2], faces.index[c], r[3]));
+      return _mm512_mask_mov_ps(v, faces.in_pair2[c], _mm512_permutex2var_ps(r[4], faces.index[c], r[5]));
+    };
+    __m512 lo = face(axis), hi = face(3 + axis);
+    // GoesBelow and GoesAbove
+    unsigned below = unsigned(_mm512_cmp_ps_mask(lo, s, _CMP_LT_OQ)) |
+                     unsigned(_mm512_cmp_ps_mask(lo, s, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(hi, s, _CMP_EQ_OQ));
+    unsigned above = _mm512_cmp_ps_mask(hi, s, _CMP_GT_OQ);
+    __m512i sides = _mm512_or_si512(_mm512_maskz_mov_epi32(__mmask16(below), _mm512_set1_epi32(kSideBelow)),
+                                    _mm512_maskz_mov_epi32(__mmask16(above), _mm512_set1_epi32(kSideAbove)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(side + k), _mm512_cvtepi32_epi8(sides));
+    unsigned both = below & above;
+    n.below += uint32_t(__builtin_popcount(below & ~both));
+    n.above += uint32_t(__builtin_popcount(above & ~both));
+    for (; both; both &= both - 1) straddling[n.straddling++] = k + uint32_t(__builtin_ctz(both));
+  }
+  SideCounts rest = ClassifySides(boxes, k, end, axis, split, side, straddling + n.straddling);
+  return {n.below + rest.below, n.above + rest.above, n.straddling + rest.straddling};
 }
 
 int SortPlanesAvx512(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {

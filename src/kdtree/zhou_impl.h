@@ -100,13 +100,6 @@ SHEER_CPU_GPU inline Aabb ChildCell(const Aabb& cell, int axis, float split, int
           {pick(cell.hi.x, 0, 0), pick(cell.hi.y, 1, 0), pick(cell.hi.z, 2, 0)}};
 }
 
-// Which side of a candidate plane a (clipped) triangle box belongs to. A box lying flat in the
-// plane goes below, so it is never lost.
-SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
-  return b.lo[axis] < split || (b.lo[axis] == split && b.hi[axis] == split);
-}
-SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
-
 // A large node's split before the SAH: an empty-space cut where one side of the cell is more than
 // Ce empty along an axis (the emptiest side wins), else none (cut 0) and the longest axis of the
 // tight box.
@@ -168,8 +161,8 @@ struct BinCounts {
 
 SHEER_CPU_GPU inline void SweepAxes(const SweepNode& node, SweepBest* best, int* axis);
 
-// The large stage's tally and the small stage's sort and sweep as each backend runs them (zhou_lanes.h): on
-// the CPU in lanes where it can.
+// The large stage's tally and classification and the small stage's sort and sweep as each backend runs them
+// (zhou_lanes.h): on the CPU in lanes where it can.
 template <class B>
 struct BuildLoops {
   SHEER_CPU_GPU static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
@@ -178,6 +171,10 @@ struct BuildLoops {
   SHEER_CPU_GPU static void Sweep(const SweepNode& node, SweepBest* best, int* axis) { SweepAxes(node, best, axis); }
   SHEER_CPU_GPU static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
     return SortPlanes(boxes, n, axis, pos, starts, ends);
+  }
+  SHEER_CPU_GPU static SideCounts Classify(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split,
+                                           uint8_t* side, uint32_t* straddling) {
+    return ClassifySides(boxes, begin, end, axis, split, side, straddling);
   }
 };
 template <>
@@ -188,6 +185,10 @@ struct BuildLoops<CpuBackend> {
   static void Sweep(const SweepNode& node, SweepBest* best, int* axis) { SweepAxesCpu(node, best, axis); }
   static int Sort(const Aabb* boxes, int n, int axis, float* pos, uint64_t* starts, uint64_t* ends) {
     return SortPlanesCpu(boxes, n, axis, pos, starts, ends);
+  }
+  static SideCounts Classify(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split, uint8_t* side,
+                             uint32_t* straddling) {
+    return ClassifySidesCpu(boxes, begin, end, axis, split, side, straddling);
   }
 };
 
@@ -208,9 +209,6 @@ SHEER_CPU_GPU inline void ChunkRange(const uint32_t* act_first, const uint32_t* 
   *begin = act_first[i] + (c - chunk_first[i]) * kBinChunk;
   *end = *begin + kBinChunk < act_first[i + 1] ? *begin + kBinChunk : act_first[i + 1];
 }
-// Where the classification sends a reference: below the plane, above it, and whether it was clipped
-// (then its boxes on each side are its own, else it keeps its box).
-constexpr uint8_t kSideBelow = 1, kSideAbove = 2, kSideClipped = 4;
 
 // Masks of the triangles (by their small-root boxes) below and above the plane s of one axis, from
 // its sorted candidates: at a candidate its own masks; between two, the lower one's started and
@@ -464,21 +462,22 @@ uint32_t LargeNodeLevel(const TriangleView& tris, ZhouBuffers<B>& z, int cur, ui
     uint32_t begin, end;
     ChunkRange(act_first, chunk_first, i, uint32_t(c), &begin, &end);
     uint32_t n_below = 0, n_above = 0;
-    for (uint32_t k = begin; k < end; ++k) {
-      Aabb b = ref_box[k];
-      bool below = cut == 2 || (cut == 0 && GoesBelow(b, axis, split));
-      bool above = cut == 1 || (cut == 0 && GoesAbove(b, axis, split));
-      uint8_t side = 0;
-      if (below && above) {
-        uint32_t t = ref_tri[k];
-        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], b, axis, split, box_below + k, box_above + k);
-        below = !box_below[k].Empty();
-        above = !box_above[k].Empty();
-        side = kSideClipped;
+    if (cut != 0) {  // an empty-space cut: every reference on the one side
+      for (uint32_t k = begin; k < end; ++k) ref_side[k] = cut == 2 ? kSideBelow : kSideAbove;
+      (cut == 2 ? n_below : n_above) = end - begin;
+    } else {
+      uint32_t straddling[kBinChunk];
+      SideCounts n = BuildLoops<B>::Classify(ref_box, begin, end, axis, split, ref_side, straddling);
+      n_below = n.below;
+      n_above = n.above;
+      for (uint32_t q = 0; q < n.straddling; ++q) {
+        uint32_t k = straddling[q], t = ref_tri[k];
+        SplitClippedTriangle(tris.p0[t], tris.p1[t], tris.p2[t], ref_box[k], axis, split, box_below + k, box_above + k);
+        bool below = !box_below[k].Empty(), above = !box_above[k].Empty();
+        ref_side[k] = uint8_t(kSideClipped | (below ? kSideBelow : 0) | (above ? kSideAbove : 0));
+        n_below += below;
+        n_above += above;
       }
-      ref_side[k] = uint8_t(side | (below ? kSideBelow : 0) | (above ? kSideAbove : 0));
-      n_below += below;
-      n_above += above;
     }
     chunk_below[c] = n_below;
     chunk_above[c] = n_above;

@@ -12,6 +12,8 @@
 // - The large-node stage's binning of a chunk of references (TallyBins): per axis, the first of
 //   the node's planes each box is below of and the first it is not above of, counted per plane;
 //   the CPU's TallyBinsCpu takes sixteen boxes at a time.
+// - The large-node stage's classification of a chunk of references (ClassifySides): each box's
+//   side of the node's plane; the CPU's ClassifySidesCpu takes sixteen boxes at a time.
 // - The small-node stage's candidate planes along one axis (SortPlanes): the faces of a small root's
 //   boxes sorted, equal ones merged; the CPU's SortPlanesCpu ranks sixteen faces at a time against
 //   all of them.
@@ -99,6 +101,48 @@ SHEER_CPU_GPU inline void TallyBins(const BinPlanes& p, const Aabb* boxes, uint3
     }
   }
 }
+
+// Which side of a candidate plane a (clipped) triangle box belongs to. A box lying flat in the
+// plane goes below, so it is never lost.
+SHEER_CPU_GPU inline bool GoesBelow(const Aabb& b, int axis, float split) {
+  return b.lo[axis] < split || (b.lo[axis] == split && b.hi[axis] == split);
+}
+SHEER_CPU_GPU inline bool GoesAbove(const Aabb& b, int axis, float split) { return b.hi[axis] > split; }
+
+// Where the classification sends a reference: below the plane, above it, and whether it was clipped
+// (then its boxes on each side are its own, else it keeps its box).
+constexpr uint8_t kSideBelow = 1, kSideAbove = 2, kSideClipped = 4;
+
+// A chunk's references below and above a plane (not counting those on both sides), and those on
+// both sides.
+struct SideCounts {
+  uint32_t below, above, straddling;
+};
+
+// The sides of boxes [begin, end) of the plane x[axis] = split: side[k] = kSideBelow | kSideAbove
+// as GoesBelow and GoesAbove say. The boxes on both sides (the caller clips them) are also listed
+// in straddling[0, straddling), in order.
+SHEER_CPU_GPU inline SideCounts ClassifySides(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split,
+                                              uint8_t* side, uint32_t* straddling) {
+  SideCounts n = {0, 0, 0};
+  for (uint32_t k = begin; k < end; ++k) {
+    bool below = GoesBelow(boxes[k], axis, split), above = GoesAbove(boxes[k], axis, split);
+    side[k] = uint8_t((below ? kSideBelow : 0) | (above ? kSideAbove : 0));
+    if (below && above) {
+      straddling[n.straddling++] = k;
+    } else {
+      n.below += below;
+      n.above += above;
+    }
+  }
+  return n;
+}
+
+// The CPU's classification, and the sixteen-lane one (only where ZhouLoopsInLanes()).
+SideCounts ClassifySidesCpu(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split, uint8_t* side,
+                            uint32_t* straddling);
+SideCounts ClassifySidesAvx512(const Aabb* boxes, uint32_t begin, uint32_t end, int axis, float split, uint8_t* side,
+                               uint32_t* straddling);
 
 // The CPU's tally, and the sixteen-lane one (only where ZhouLoopsInLanes()).
 void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t);

@@ -1,8 +1,8 @@
 // The Zhou build's loops in AVX-512 lanes (kdtree/zhou_lanes.h) give the scalar loops' results bit
 // for bit: the small stage's sweep of a node's three axes (sixteen planes at a time: best axis,
 // plane, cost, index and counts), its sort of the candidate planes (sixteen faces ranked at a
-// time: every plane and mask) and the large stage's tally of a chunk's boxes (sixteen at a time:
-// every count).
+// time: every plane and mask) and the large stage's tally and classification of a chunk's boxes
+// (sixteen at a time: every count, side and straddling box).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -143,6 +143,44 @@ TEST(LargeBins, LanesGiveTheScalarTallyBitForBit) {
   }
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(on_planes, 100000) << "too few faces on the planes";
+}
+
+// A large node's chunk of boxes and a plane: faces on the plane (flat boxes in it among them), on
+// either side and across it, any count (the lanes' remainder too), any axis.
+TEST(LargeSides, LanesGiveTheScalarClassificationBitForBit) {
+  if (!ZhouLoopsInLanes()) GTEST_SKIP() << "this CPU has no AVX-512: the CPU classifies one box at a time";
+  Rng rng(1);
+  int mismatches = 0, on_plane = 0, straddling = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    int axis = int(rng.NextU32() % 3);
+    float split = rng.Uniform() < 0.1f ? 0.0f : rng.Uniform() * 2 - 1;
+    std::vector<Aabb> boxes(rng.NextU32() % 300);
+    for (Aabb& b : boxes)
+      for (int a = 0; a < 3; ++a) {
+        auto face = [&] { return rng.Uniform() < 0.3f ? split : rng.Uniform() * 2 - 1; };
+        float lo = face(), hi = rng.Uniform() < 0.2f ? lo : face();
+        b.lo[a] = std::min(lo, hi);
+        b.hi[a] = std::max(lo, hi);
+        on_plane += a == axis && (b.lo[a] == split || b.hi[a] == split);
+      }
+    uint32_t begin = boxes.empty() ? 0 : rng.NextU32() % uint32_t(boxes.size()), end = uint32_t(boxes.size());
+    std::vector<uint8_t> side[2] = {std::vector<uint8_t>(end, 0xff), std::vector<uint8_t>(end, 0xff)};
+    std::vector<uint32_t> across[2] = {std::vector<uint32_t>(end + 1), std::vector<uint32_t>(end + 1)};
+    SideCounts scalar = ClassifySides(boxes.data(), begin, end, axis, split, side[0].data(), across[0].data());
+    SideCounts lanes = ClassifySidesAvx512(boxes.data(), begin, end, axis, split, side[1].data(), across[1].data());
+    across[0].resize(scalar.straddling);
+    across[1].resize(lanes.straddling);
+    bool same =
+        scalar.below == lanes.below && scalar.above == lanes.above && side[0] == side[1] && across[0] == across[1];
+    if (!same && mismatches++ == 0)
+      ADD_FAILURE() << "trial " << trial << ": " << end - begin << " boxes classify differently (below " << scalar.below
+                    << " / " << lanes.below << ", above " << scalar.above << " / " << lanes.above << ", across "
+                    << scalar.straddling << " / " << lanes.straddling << ")";
+    straddling += int(scalar.straddling);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(on_plane, 50000) << "too few faces on the plane";
+  EXPECT_GT(straddling, 20000) << "too few boxes across the plane";
 }
 
 // A small root's boxes along one axis: faces on a coarse grid (neighbours share them), flat boxes,
