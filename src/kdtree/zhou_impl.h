@@ -161,8 +161,8 @@ struct BinCounts {
 
 SHEER_CPU_GPU inline void SweepAxes(const SweepNode& node, SweepBest* best, int* axis);
 
-// The large stage's tally and classification and the small stage's sort and sweep as each backend runs them
-// (zhou_lanes.h): on the CPU in lanes where it can.
+// The large stage's tally and classification and the small stage's sort and sweep as each backend
+// runs them (zhou_lanes.h): on the CPU in lanes where it can.
 template <class B>
 struct BuildLoops {
   SHEER_CPU_GPU static void Tally(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
