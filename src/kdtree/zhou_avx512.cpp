@@ -158,6 +158,19 @@ void MakeBoxFaces16(BoxFaces16* f) {
   }
 }
 
+// The 96 floats of boxes[0, 16) in six registers.
+void LoadBoxes16(const Aabb* boxes, __m512* r) {
+  const float* f = &boxes[0].lo.x;
+  for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
+}
+
+// Face c of the sixteen boxes loaded into r.
+__m512 Face16(const BoxFaces16& f, const __m512* r, int c) {
+  __m512 v = _mm512_permutex2var_ps(r[0], f.index[c], r[1]);
+  v = _mm512_mask_mov_ps(v, f.in_pair1[c], _mm512_permutex2var_ps(r[2], f.index[c], r[3]));
+  return _mm512_mask_mov_ps(v, f.in_pair2[c], _mm512_permutex2var_ps(r[4], f.index[c], r[5]));
+}
+
 }  // namespace
 
 void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
@@ -165,17 +178,11 @@ void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint
   MakeBoxFaces16(&faces);
   uint32_t k = begin;
   for (; k + 16 <= end; k += 16) {
-    const float* f = &boxes[k].lo.x;
     __m512 r[6];
-    for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
-    auto face = [&](int c) {
-      __m512 v = _mm512_permutex2var_ps(r[0], faces.index[c], r[1]);
-      v = _mm512_mask_mov_ps(v, faces.in_pair1[c], _mm512_permutex2var_ps(r[2], faces.index[c], r[3]));
-      return _mm512_mask_mov_ps(v, faces.in_pair2[c], _mm512_permutex2var_ps(r[4], faces.index[c], r[5]));
-    };
+    LoadBoxes16(boxes + k, r);
     alignas(64) int32_t below[3][16], not_above[3][16];
     for (int a = 0; a < 3; ++a) {
-      __m512 lo = face(a), hi = face(3 + a);
+      __m512 lo = Face16(faces, r, a), hi = Face16(faces, r, 3 + a);
       __m512 low_face = _mm512_set1_ps(p.lo[a]), scale = _mm512_set1_ps(p.scale[a]);
       __mmask16 thick = _mm512_cmp_ps_mask(lo, hi, _CMP_NEQ_UQ);  // lo != hi
       _mm512_store_epi32(below[a],
@@ -200,15 +207,9 @@ SideCounts ClassifySidesAvx512(const Aabb* boxes, uint32_t begin, uint32_t end, 
   SideCounts n = {0, 0, 0};
   uint32_t k = begin;
   for (; k + 16 <= end; k += 16) {
-    const float* f = &boxes[k].lo.x;
     __m512 r[6];
-    for (int q = 0; q < 6; ++q) r[q] = _mm512_loadu_ps(f + 16 * q);
-    auto face = [&](int c) {
-      __m512 v = _mm512_permutex2var_ps(r[0], faces.index[c], r[1]);
-      v = _mm512_mask_mov_ps(v, faces.in_pair1[c], _mm512_permutex2var_ps(r[2], faces.index[c], r[3]));
-      return _mm512_mask_mov_ps(v, faces.in_pair2[c], _mm512_permutex2var_ps(r[4], faces.index[c], r[5]));
-    };
-    __m512 lo = face(axis), hi = face(3 + axis);
+    LoadBoxes16(boxes + k, r);
+    __m512 lo = Face16(faces, r, axis), hi = Face16(faces, r, 3 + axis);
     // GoesBelow and GoesAbove
     unsigned below = unsigned(_mm512_cmp_ps_mask(lo, s, _CMP_LT_OQ)) |
                      unsigned(_mm512_cmp_ps_mask(lo, s, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(hi, s, _CMP_EQ_OQ));
