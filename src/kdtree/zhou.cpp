@@ -19,20 +19,14 @@ bool ZhouLoopsInLanes() {
 
 void SweepAxesCpu(const SweepNode& node, SweepBest* best, int* axis) {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (ZhouLoopsInLanes()) {
-    SweepAxesAvx512(node, best, axis);
-    return;
-  }
+  if (ZhouLoopsInLanes()) return SweepAxesAvx512(node, best, axis);
 #endif
   SweepAxes(node, best, axis);
 }
 
 void TallyBinsCpu(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (ZhouLoopsInLanes()) {
-    TallyBinsAvx512(p, boxes, begin, end, t);
-    return;
-  }
+  if (ZhouLoopsInLanes()) return TallyBinsAvx512(p, boxes, begin, end, t);
 #endif
   TallyBins(p, boxes, begin, end, t);
 }

@@ -32,8 +32,7 @@ struct SweepBlock {
   unsigned owned, lanes;
 };
 
-// (Filled in place: GCC warns of a vector type returned by value, whose ABI changes with AVX-512.)
-inline void ScoreBlock(const SweepAxis& a, int k, int end, SweepBlock* out) {
+inline SweepBlock ScoreBlock(const SweepAxis& a, int k, int end) {
   const __m512i plain = _mm512_set1_epi64(int64_t(a.plain));
   const __m512 two = _mm512_set1_ps(2.0f), infinity = _mm512_set1_ps(kInfinity);
   const __m512 traversal = _mm512_set1_ps(kTraversalCost), intersect = _mm512_set1_ps(kIntersectCost);
@@ -47,7 +46,7 @@ inline void ScoreBlock(const SweepAxis& a, int k, int end, SweepBlock* out) {
   auto back = [&](int d) {
     return _mm512_max_epi32(_mm512_sub_epi32(lane, _mm512_set1_epi32(d)), _mm512_setzero_si512());
   };
-  SweepBlock& b = *out;
+  SweepBlock b;
   int n = end - k < 0 ? 0 : end - k < 16 ? end - k : 16;
   b.lanes = (1u << n) - 1;
   __mmask8 m0 = __mmask8(b.lanes), m1 = __mmask8(b.lanes >> 8);
@@ -70,6 +69,7 @@ inline void ScoreBlock(const SweepAxis& a, int k, int end, SweepBlock* out) {
   min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfffc, back(2), min_to));
   min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xfff0, back(4), min_to));
   b.min_to = _mm512_min_ps(min_to, _mm512_mask_permutexvar_ps(infinity, 0xff00, back(8), min_to));
+  return b;
 }
 
 // Takes a block's planes as the scalar sweep takes them one by one: the best before plane j is the
@@ -99,17 +99,15 @@ inline bool TakeBlock(const SweepBlock& b, int k, SweepBest* best) {
 void SweepAxesAvx512(const SweepNode& node, SweepBest* best, int* axis) {
   // The first sixteen planes of each axis scored before any is taken (their operations overlap;
   // an axis the best skips wastes its block), then the axes taken one after another
-  SweepBlock first[3];
-  for (int a = 0; a < 3; ++a) ScoreBlock(node.axis[a], node.begin[a], node.end[a], &first[a]);
+  SweepBlock first[3] = {ScoreBlock(node.axis[0], node.begin[0], node.end[0]),
+                         ScoreBlock(node.axis[1], node.begin[1], node.end[1]),
+                         ScoreBlock(node.axis[2], node.begin[2], node.end[2])};
   for (int a = 0; a < 3; ++a) {
     if (node.floor[a] >= best->cost) continue;
     SweepBest found{best->cost, -1, 0, 0};
     bool stopped = TakeBlock(first[a], node.begin[a], &found);
-    for (int k = node.begin[a] + 16; !stopped && k < node.end[a]; k += 16) {
-      SweepBlock next;
-      ScoreBlock(node.axis[a], k, node.end[a], &next);
-      stopped = TakeBlock(next, k, &found);
-    }
+    for (int k = node.begin[a] + 16; !stopped && k < node.end[a]; k += 16)
+      stopped = TakeBlock(ScoreBlock(node.axis[a], k, node.end[a]), k, &found);
     if (found.k >= 0) {
       *best = found;
       *axis = a;
