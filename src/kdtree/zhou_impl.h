@@ -874,6 +874,7 @@ void SmallNodeStage(const TriangleView& tris, bool perfect_splits, ZhouBuffers<B
             best_k = found.k;
           }
         }
+        // Else, with clipped triangles, axis by axis: their boxes' planes counted apart
         for (int axis = 0; axis < 3 && it.clipped != 0; ++axis) {
           int u = axis == 2 ? 0 : axis + 1, v = 3 - axis - u;
           float face = ext[u] * ext[v], perimeter = ext[u] + ext[v];
