@@ -174,6 +174,10 @@ __m512 Face16(const BoxFaces16& f, const __m512* r, int c) {
 void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint32_t end, BinTally* t) {
   BoxFaces16 faces;
   MakeBoxFaces16(&faces);
+  // Box j of sixteen counts in tally j % kParts, summed at the end: neighbouring boxes often fall
+  // in the same bin, and one tally's increments of a counter would each wait for the last
+  constexpr int kParts = 8;
+  BinTally part[kParts] = {};
   uint32_t k = begin;
   for (; k + 16 <= end; k += 16) {
     __m512 r[6];
@@ -188,12 +192,19 @@ void TallyBinsAvx512(const BinPlanes& p, const Aabb* boxes, uint32_t begin, uint
       _mm512_store_epi32(not_above[a],
                          PlanesBelow16(p.planes[a], _mm512_mul_ps(_mm512_sub_ps(hi, low_face), scale), hi, 0));
     }
-    for (int j = 0; j < 16; ++j)
-      for (int a = 0; a < 3; ++a) {
-        ++t->first_below[a][below[a][j]];
-        ++t->first_not_above[a][not_above[a][j]];
-      }
+    for (int j = 0; j < 16; j += kParts)
+      for (int a = 0; a < 3; ++a)
+        for (int x = 0; x < kParts; ++x) {
+          ++part[x].first_below[a][below[a][j + x]];
+          ++part[x].first_not_above[a][not_above[a][j + x]];
+        }
   }
+  for (const BinTally& u : part)
+    for (int a = 0; a < 3; ++a)
+      for (int q = 0; q < kLargeBins; ++q) {
+        t->first_below[a][q] += u.first_below[a][q];
+        t->first_not_above[a][q] += u.first_not_above[a][q];
+      }
   TallyBins(p, boxes, k, end, t);
 }
 
