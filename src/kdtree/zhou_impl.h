@@ -202,7 +202,7 @@ constexpr int64_t kSahTeamFrom = 16, kCheapTeamFrom = 4096;
 
 // A node's references are taken in chunks of this many, the parallel items of the large stage's
 // passes over references; a node sums its chunks' results in a loop.
-constexpr uint32_t kBinChunk = 256;
+constexpr uint32_t kBinChunk = 512;
 // The references [*begin, *end) of chunk c, which belongs to node i.
 SHEER_CPU_GPU inline void ChunkRange(const uint32_t* act_first, const uint32_t* chunk_first, uint32_t i, uint32_t c,
                                      uint32_t* begin, uint32_t* end) {
