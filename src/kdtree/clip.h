@@ -11,44 +11,71 @@ namespace clip {
 // A clipped triangle has at most 9 vertices.
 constexpr int kMaxVertices = 16;
 
-// Clips the polygon poly[0..n) to box in place (Sutherland-Hodgman); returns the new vertex count.
-// Planes every vertex lies inside of are skipped.
-SHEER_CPU_GPU inline int ClipPolygonToBox(Vec3* poly, int n, const Aabb& box) {
-  Vec3 next[kMaxVertices];
-  for (int plane = 0; plane < 6 && n > 0; ++plane) {
+// A polygon's vertex with its coordinates in an array, so a plane's axis picks one by address
+// (Vec3's index is a choice among three members, a branch or a select at every use).
+struct Vertex {
+  float c[3];
+};
+
+SHEER_CPU_GPU inline Vertex MakeVertex(const Vec3& p) { return Vertex{{p.x, p.y, p.z}}; }
+
+// Clips the polygon poly[0, *count) to box (Sutherland-Hodgman), each plane writing into the other
+// of poly and spare; returns the one that holds the result, its vertex count in *count. Planes
+// every vertex lies inside of are skipped.
+SHEER_CPU_GPU inline const Vertex* ClipPolygonToBox(Vertex* poly, Vertex* spare, int* count, const Aabb& box) {
+  const float bound[6] = {box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z};
+  int n = *count;
+  if (n == 0) return poly;
+  // The polygon stays as given up to the first plane some vertex lies outside of (by its box:
+  // every vertex is inside of a plane exactly when its box is), the clipping starts there
+  Vertex lo = poly[0], hi = poly[0];
+  for (int i = 1; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      lo.c[a] = poly[i].c[a] < lo.c[a] ? poly[i].c[a] : lo.c[a];
+      hi.c[a] = poly[i].c[a] > hi.c[a] ? poly[i].c[a] : hi.c[a];
+    }
+  int first = 0;
+  while (first < 6 && (first & 1 ? hi.c[first >> 1] <= bound[first] : lo.c[first >> 1] >= bound[first])) ++first;
+  for (int plane = first; plane < 6 && n > 0; ++plane) {
     int axis = plane >> 1;
     bool upper = plane & 1;
-    float v = upper ? box.hi[axis] : box.lo[axis];
+    float v = bound[plane];
     bool all_in = true;
-    for (int i = 0; i < n; ++i) all_in = all_in && (upper ? poly[i][axis] <= v : poly[i][axis] >= v);
+    for (int i = 0; i < n; ++i) all_in &= upper ? poly[i].c[axis] <= v : poly[i].c[axis] >= v;
     if (all_in) continue;
     int m = 0;
     for (int i = 0; i < n; ++i) {
-      Vec3 p = poly[i], q = poly[i + 1 == n ? 0 : i + 1];
-      bool p_in = upper ? p[axis] <= v : p[axis] >= v;
-      bool q_in = upper ? q[axis] <= v : q[axis] >= v;
-      if (p_in && m < kMaxVertices) next[m++] = p;
+      const Vertex& p = poly[i];
+      const Vertex& q = poly[i + 1 == n ? 0 : i + 1];
+      float pa = p.c[axis], qa = q.c[axis];
+      bool p_in = upper ? pa <= v : pa >= v;
+      bool q_in = upper ? qa <= v : qa >= v;
+      if (p_in && m < kMaxVertices) spare[m++] = p;
       if (p_in != q_in && m < kMaxVertices) {
-        float t = (v - p[axis]) / (q[axis] - p[axis]);
-        Vec3 x = p + (q - p) * t;
-        x[axis] = v;
-        next[m++] = x;
+        float t = (v - pa) / (qa - pa);
+        Vertex x;
+        for (int a = 0; a < 3; ++a) x.c[a] = p.c[a] + (q.c[a] - p.c[a]) * t;
+        x.c[axis] = v;
+        spare[m++] = x;
       }
     }
-    for (int i = 0; i < m; ++i) poly[i] = next[i];
+    Vertex* done = spare;
+    spare = poly;
+    poly = done;
     n = m;
   }
-  return n;
+  *count = n;
+  return poly;
 }
 
 // A box grown over points, widened at the end by a few ulps of its largest coordinate (then kept
 // inside the clip box) so rounding never drops a sliver of the triangle.
 struct WidenedBox {
   Aabb box;
-  SHEER_CPU_GPU void Grow(const Vec3& p) {
+  SHEER_CPU_GPU void Grow(const Vertex& p) {
     for (int a = 0; a < 3; ++a) {
-      box.lo[a] = p[a] < box.lo[a] ? p[a] : box.lo[a];
-      box.hi[a] = p[a] > box.hi[a] ? p[a] : box.hi[a];
+      box.lo[a] = p.c[a] < box.lo[a] ? p.c[a] : box.lo[a];
+      box.hi[a] = p.c[a] > box.hi[a] ? p.c[a] : box.hi[a];
     }
   }
   SHEER_CPU_GPU Aabb Within(const Aabb& clip) const {
@@ -76,11 +103,12 @@ struct WidenedBox {
 // Box of the polygon triangle(v0, v1, v2) ∩ box, or an empty box where they do not meet, widened
 // by a few ulps off the clip planes (then kept inside box).
 SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
-  Vec3 poly[clip::kMaxVertices];
-  poly[0] = v0;
-  poly[1] = v1;
-  poly[2] = v2;
-  int n = clip::ClipPolygonToBox(poly, 3, box);
+  clip::Vertex buffers[2][clip::kMaxVertices];
+  buffers[0][0] = clip::MakeVertex(v0);
+  buffers[0][1] = clip::MakeVertex(v1);
+  buffers[0][2] = clip::MakeVertex(v2);
+  int n = 3;
+  const clip::Vertex* poly = clip::ClipPolygonToBox(buffers[0], buffers[1], &n, box);
   clip::WidenedBox r;
   for (int i = 0; i < n; ++i) r.Grow(poly[i]);
   return r.Within(box);
@@ -90,21 +118,25 @@ SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aab
 // polygon to the box once and splitting it along the plane (each widened as ClipTriangleToBox's).
 SHEER_CPU_GPU inline void SplitClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box, int axis, float split,
                                                Aabb* below, Aabb* above) {
-  Vec3 poly[clip::kMaxVertices];
-  poly[0] = v0;
-  poly[1] = v1;
-  poly[2] = v2;
-  int n = clip::ClipPolygonToBox(poly, 3, box);
+  clip::Vertex buffers[2][clip::kMaxVertices];
+  buffers[0][0] = clip::MakeVertex(v0);
+  buffers[0][1] = clip::MakeVertex(v1);
+  buffers[0][2] = clip::MakeVertex(v2);
+  int n = 3;
+  const clip::Vertex* poly = clip::ClipPolygonToBox(buffers[0], buffers[1], &n, box);
   clip::WidenedBox b, a;
   for (int i = 0; i < n; ++i) {
-    Vec3 p = poly[i], q = poly[i + 1 == n ? 0 : i + 1];
-    if (p[axis] <= split) b.Grow(p);
-    if (p[axis] >= split) a.Grow(p);
+    const clip::Vertex& p = poly[i];
+    const clip::Vertex& q = poly[i + 1 == n ? 0 : i + 1];
+    float pa = p.c[axis], qa = q.c[axis];
+    if (pa <= split) b.Grow(p);
+    if (pa >= split) a.Grow(p);
     // An edge crossing the plane adds its crossing point to both sides
-    if ((p[axis] < split && q[axis] > split) || (p[axis] > split && q[axis] < split)) {
-      float t = (split - p[axis]) / (q[axis] - p[axis]);
-      Vec3 x = p + (q - p) * t;
-      x[axis] = split;
+    if ((pa < split && qa > split) || (pa > split && qa < split)) {
+      float t = (split - pa) / (qa - pa);
+      clip::Vertex x;
+      for (int c = 0; c < 3; ++c) x.c[c] = p.c[c] + (q.c[c] - p.c[c]) * t;
+      x.c[axis] = split;
       b.Grow(x);
       a.Grow(x);
     }
