@@ -97,11 +97,12 @@ inline bool TakeBlock(const SweepBlock& b, int k, SweepBest* best) {
 }  // namespace
 
 void SweepAxesAvx512(const SweepNode& node, SweepBest* best, int* axis) {
-  // The first sixteen planes of each axis scored before any is taken (their operations overlap;
-  // an axis the best skips wastes its block), then the axes taken one after another
-  SweepBlock first[3] = {ScoreBlock(node.axis[0], node.begin[0], node.end[0]),
-                         ScoreBlock(node.axis[1], node.begin[1], node.end[1]),
-                         ScoreBlock(node.axis[2], node.begin[2], node.end[2])};
+  // The first sixteen planes of each axis the node's cost lets through scored before any is taken
+  // (their operations overlap; an axis a better split found before it skips wastes its block), then
+  // the axes taken one after another
+  SweepBlock first[3];
+  for (int a = 0; a < 3; ++a)
+    if (node.floor[a] < best->cost) first[a] = ScoreBlock(node.axis[a], node.begin[a], node.end[a]);
   for (int a = 0; a < 3; ++a) {
     if (node.floor[a] >= best->cost) continue;
     SweepBest found{best->cost, -1, 0, 0};
