@@ -25,12 +25,14 @@ namespace lanes4 {
 #endif
 
 // The lanes: one AVX-512 register of sixteen floats, one AVX register of eight, or one SSE
-// register of four. Comparisons are ordered (false with a NaN) but for VNeq, as SSE's.
+// register of four. Comparisons are ordered (false with a NaN) but for VNeq, as SSE's, and give a
+// Mask: AVX-512's mask register of a bit per lane (not moved into a register of lanes and back,
+// which the walks waited on), else a register of all-ones lanes.
 #if SHEER_LANES == 16
 constexpr int kLanes = 16;
 using Lanes = __m512;
+using Mask = __mmask16;  // a bit per lane, as the comparisons give it
 constexpr int kLaneAlign = 64;
-inline Lanes FromMask(__mmask16 m) { return _mm512_castsi512_ps(_mm512_movm_epi32(m)); }
 inline Lanes VSet1(float x) { return _mm512_set1_ps(x); }
 inline Lanes VZero() { return _mm512_setzero_ps(); }
 inline Lanes VSplatBits(int32_t x) { return _mm512_castsi512_ps(_mm512_set1_epi32(x)); }
@@ -39,22 +41,24 @@ inline Lanes VSub(Lanes a, Lanes b) { return _mm512_sub_ps(a, b); }
 inline Lanes VMul(Lanes a, Lanes b) { return _mm512_mul_ps(a, b); }
 inline Lanes VDiv(Lanes a, Lanes b) { return _mm512_div_ps(a, b); }
 inline Lanes VMin(Lanes a, Lanes b) { return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(a, b, _CMP_LT_OQ), b, a); }
-inline Lanes VLt(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_LT_OQ)); }
-inline Lanes VLe(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_LE_OQ)); }
-inline Lanes VGt(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_GT_OQ)); }
-inline Lanes VEq(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ)); }
-inline Lanes VNeq(Lanes a, Lanes b) { return FromMask(_mm512_cmp_ps_mask(a, b, _CMP_NEQ_UQ)); }
-inline Lanes VAnd(Lanes a, Lanes b) { return _mm512_and_ps(a, b); }
-inline Lanes VOr(Lanes a, Lanes b) { return _mm512_or_ps(a, b); }
-inline Lanes VAndNot(Lanes a, Lanes b) { return _mm512_andnot_ps(a, b); }
+inline Mask VLt(Lanes a, Lanes b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+inline Mask VLe(Lanes a, Lanes b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+inline Mask VGt(Lanes a, Lanes b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+inline Mask VEq(Lanes a, Lanes b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
+inline Mask VNeq(Lanes a, Lanes b) { return _mm512_cmp_ps_mask(a, b, _CMP_NEQ_UQ); }
 inline Lanes VLoad(const float* p) { return _mm512_load_ps(p); }
 inline Lanes VLoadU(const float* p) { return _mm512_loadu_ps(p); }
 inline void VStore(float* p, Lanes a) { _mm512_store_ps(p, a); }
-inline int Bits(Lanes m) { return int(_mm512_movepi32_mask(_mm512_castps_si512(m))); }
-inline Lanes MaskOf(int bits) { return FromMask(__mmask16(bits)); }
+inline int Bits(Mask m) { return int(m); }
+inline Mask MaskOf(int bits) { return Mask(bits); }
+inline Mask And(Mask a, Mask b) { return Mask(a & b); }
+inline Mask Or(Mask a, Mask b) { return Mask(a | b); }
+inline Mask AndNot(Mask a, Mask b) { return Mask(~a & b); }
+inline Lanes Select(Mask m, Lanes a, Lanes b) { return _mm512_mask_blend_ps(m, b, a); }
 #elif SHEER_LANES == 8
 constexpr int kLanes = 8;
 using Lanes = __m256;
+using Mask = Lanes;  // all-ones lanes
 constexpr int kLaneAlign = 32;
 inline Lanes VSet1(float x) { return _mm256_set1_ps(x); }
 inline Lanes VZero() { return _mm256_setzero_ps(); }
@@ -64,19 +68,19 @@ inline Lanes VSub(Lanes a, Lanes b) { return _mm256_sub_ps(a, b); }
 inline Lanes VMul(Lanes a, Lanes b) { return _mm256_mul_ps(a, b); }
 inline Lanes VDiv(Lanes a, Lanes b) { return _mm256_div_ps(a, b); }
 inline Lanes VMin(Lanes a, Lanes b) { return _mm256_min_ps(a, b); }
-inline Lanes VLt(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
-inline Lanes VLe(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
-inline Lanes VGt(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
-inline Lanes VEq(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
-inline Lanes VNeq(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
+inline Mask VLt(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+inline Mask VLe(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+inline Mask VGt(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+inline Mask VEq(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
+inline Mask VNeq(Lanes a, Lanes b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
 inline Lanes VAnd(Lanes a, Lanes b) { return _mm256_and_ps(a, b); }
 inline Lanes VOr(Lanes a, Lanes b) { return _mm256_or_ps(a, b); }
 inline Lanes VAndNot(Lanes a, Lanes b) { return _mm256_andnot_ps(a, b); }
 inline Lanes VLoad(const float* p) { return _mm256_load_ps(p); }
 inline Lanes VLoadU(const float* p) { return _mm256_loadu_ps(p); }
 inline void VStore(float* p, Lanes a) { _mm256_store_ps(p, a); }
-inline int Bits(Lanes m) { return _mm256_movemask_ps(m); }
-inline Lanes MaskOf(int bits) {
+inline int Bits(Mask m) { return _mm256_movemask_ps(m); }
+inline Mask MaskOf(int bits) {
   __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
   __m256i set = _mm256_and_si256(_mm256_set1_epi32(bits), lane_bit);
   return _mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bit));
@@ -84,6 +88,7 @@ inline Lanes MaskOf(int bits) {
 #elif SHEER_LANES == 4
 constexpr int kLanes = 4;
 using Lanes = __m128;
+using Mask = Lanes;  // all-ones lanes
 constexpr int kLaneAlign = 16;
 inline Lanes VSet1(float x) { return _mm_set1_ps(x); }
 inline Lanes VZero() { return _mm_setzero_ps(); }
@@ -93,11 +98,11 @@ inline Lanes VSub(Lanes a, Lanes b) { return _mm_sub_ps(a, b); }
 inline Lanes VMul(Lanes a, Lanes b) { return _mm_mul_ps(a, b); }
 inline Lanes VDiv(Lanes a, Lanes b) { return _mm_div_ps(a, b); }
 inline Lanes VMin(Lanes a, Lanes b) { return _mm_min_ps(a, b); }
-inline Lanes VLt(Lanes a, Lanes b) { return _mm_cmplt_ps(a, b); }
-inline Lanes VLe(Lanes a, Lanes b) { return _mm_cmple_ps(a, b); }
-inline Lanes VGt(Lanes a, Lanes b) { return _mm_cmpgt_ps(a, b); }
-inline Lanes VEq(Lanes a, Lanes b) { return _mm_cmpeq_ps(a, b); }
-inline Lanes VNeq(Lanes a, Lanes b) { return _mm_cmpneq_ps(a, b); }
+inline Mask VLt(Lanes a, Lanes b) { return _mm_cmplt_ps(a, b); }
+inline Mask VLe(Lanes a, Lanes b) { return _mm_cmple_ps(a, b); }
+inline Mask VGt(Lanes a, Lanes b) { return _mm_cmpgt_ps(a, b); }
+inline Mask VEq(Lanes a, Lanes b) { return _mm_cmpeq_ps(a, b); }
+inline Mask VNeq(Lanes a, Lanes b) { return _mm_cmpneq_ps(a, b); }
 inline Lanes VAnd(Lanes a, Lanes b) { return _mm_and_ps(a, b); }
 inline Lanes VOr(Lanes a, Lanes b) { return _mm_or_ps(a, b); }
 inline Lanes VAndNot(Lanes a, Lanes b) { return _mm_andnot_ps(a, b); }
@@ -105,8 +110,8 @@ inline Lanes VLoad(const float* p) { return _mm_load_ps(p); }
 inline Lanes VLoadU(const float* p) { return _mm_loadu_ps(p); }
 inline void VStore(float* p, Lanes a) { _mm_store_ps(p, a); }
 // Lane masks as bits (bit l: lane l) and as all-ones lanes.
-inline int Bits(Lanes m) { return _mm_movemask_ps(m); }
-inline Lanes MaskOf(int bits) {
+inline int Bits(Mask m) { return _mm_movemask_ps(m); }
+inline Mask MaskOf(int bits) {
   alignas(16) static const int32_t kMasks[16][4] = {{0, 0, 0, 0},   {-1, 0, 0, 0},   {0, -1, 0, 0},   {-1, -1, 0, 0},
                                                     {0, 0, -1, 0},  {-1, 0, -1, 0},  {0, -1, -1, 0},  {-1, -1, -1, 0},
                                                     {0, 0, 0, -1},  {-1, 0, 0, -1},  {0, -1, 0, -1},  {-1, -1, 0, -1},
@@ -115,10 +120,15 @@ inline Lanes MaskOf(int bits) {
 }
 #endif
 
+#if SHEER_LANES != 16
+inline Mask And(Mask a, Mask b) { return VAnd(a, b); }
+inline Mask Or(Mask a, Mask b) { return VOr(a, b); }
+inline Mask AndNot(Mask a, Mask b) { return VAndNot(a, b); }
 // mask ? a : b, lane by lane.
-inline Lanes Select(Lanes mask, Lanes a, Lanes b) { return VOr(VAnd(mask, a), VAndNot(mask, b)); }
+inline Lanes Select(Mask mask, Lanes a, Lanes b) { return VOr(VAnd(mask, a), VAndNot(mask, b)); }
+#endif
 
-inline Lanes Or(Lanes a, Lanes b, Lanes c) { return VOr(VOr(a, b), c); }
+inline Mask Or(Mask a, Mask b, Mask c) { return Or(Or(a, b), c); }
 
 // The packet prepared for the watertight test: one axis permutation for all lanes, each lane's
 // origin, shear and direction, and each lane's prepared ray for the scalar rechecks (Lane).
@@ -233,10 +243,10 @@ SHEER_INLINE LaneCrossings CrossLanes(const PacketRay& ray, const LeafTriangle& 
   Lanes v = VSub(VMul(ax, cy), VMul(ay, cx));
   Lanes w = VSub(VMul(bx, ay), VMul(by, ax));
   Lanes zero = VZero();
-  Lanes negative = Or(VLt(u, zero), VLt(v, zero), VLt(w, zero));
-  Lanes positive = Or(VGt(u, zero), VGt(v, zero), VGt(w, zero));
+  Mask negative = Or(VLt(u, zero), VLt(v, zero), VLt(w, zero));
+  Mask positive = Or(VGt(u, zero), VGt(v, zero), VGt(w, zero));
   LaneCrossings x{0, 0, VZero(), VZero(), VZero()};
-  int unmixed = lanes & ~Bits(VAnd(negative, positive));
+  int unmixed = lanes & ~Bits(And(negative, positive));
   if (unmixed == 0) return x;
   x.on_edge = unmixed & Bits(Or(VEq(u, zero), VEq(v, zero), VEq(w, zero)));
   if ((unmixed & ~x.on_edge) == 0) return x;
@@ -297,8 +307,8 @@ SHEER_INLINE bool WalkPacket(const KdTreeView& tree, const PacketRay& ray, int l
       // TraverseLeaves' cases per lane: the near child only (a direction parallel to the plane
       // too), the far child only, or both, the far child from the crossing on
       Lanes d = ray.dir[a];
-      Lanes near_only = VOr(VLe(t_split, zero), VGt(t_split, VMul(t1, wider)));
-      Lanes far_only = VAndNot(near_only, VLt(t_split, VMul(t0, narrower)));
+      Mask near_only = Or(VLe(t_split, zero), VGt(t_split, VMul(t1, wider)));
+      Mask far_only = AndNot(near_only, VLt(t_split, VMul(t0, narrower)));
       int far_lanes = (near_side & Bits(far_only)) | (lanes & ~near_side);
       int both = near_side & ~Bits(Or(near_only, far_only, VEq(d, zero)));
       int near_lanes = lanes & ~far_lanes;
@@ -306,7 +316,7 @@ SHEER_INLINE bool WalkPacket(const KdTreeView& tree, const PacketRay& ray, int l
         node = near_lanes == 0 ? far_child : near_child;
         continue;
       }
-      Lanes both_mask = MaskOf(both);
+      Mask both_mask = MaskOf(both);
       Lanes clipped = Select(VGt(t_split, t1), t1, t_split);
       Lanes far_t0 = Select(VLt(t_split, t0), t0, clipped);
       stack[sp++] = {far_child, far_lanes | both, Select(both_mask, far_t0, t0), t1};
@@ -512,9 +522,9 @@ struct PacketHits {
 // line test.
 SHEER_INLINE void TestTriangle(const PacketRay& ray, const LeafTriangle& tri, int lanes, PacketHits* hits) {
   LaneCrossings x = CrossLanes(ray, tri, lanes);
-  int take = x.crossing & Bits(VAnd(VGt(x.t, VZero()), VLt(x.t, hits->t)));
+  int take = x.crossing & Bits(And(VGt(x.t, VZero()), VLt(x.t, hits->t)));
   if (take != 0) {
-    Lanes m = MaskOf(take);
+    Mask m = MaskOf(take);
     hits->t = Select(m, x.t, hits->t);
     hits->u = Select(m, x.b1, hits->u);
     hits->v = Select(m, x.b2, hits->v);
