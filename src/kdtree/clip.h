@@ -68,6 +68,22 @@ SHEER_CPU_GPU inline const Vertex* ClipPolygonToBox(Vertex* poly, Vertex* spare,
   return poly;
 }
 
+// The polygon triangle(v0, v1, v2) ∩ box: its vertices v[0, n), which lie in one of its two
+// buffers (a local, never copied).
+struct ClippedTriangle {
+  Vertex buffers[2][kMaxVertices];
+  const Vertex* v;
+  int n = 3;
+  SHEER_CPU_GPU ClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
+    buffers[0][0] = MakeVertex(v0);
+    buffers[0][1] = MakeVertex(v1);
+    buffers[0][2] = MakeVertex(v2);
+    v = ClipPolygonToBox(buffers[0], buffers[1], &n, box);
+  }
+  ClippedTriangle(const ClippedTriangle&) = delete;
+  ClippedTriangle& operator=(const ClippedTriangle&) = delete;
+};
+
 // A box grown over points, widened at the end by a few ulps of its largest coordinate (then kept
 // inside the clip box) so rounding never drops a sliver of the triangle.
 struct WidenedBox {
@@ -103,14 +119,9 @@ struct WidenedBox {
 // Box of the polygon triangle(v0, v1, v2) ∩ box, or an empty box where they do not meet, widened
 // by a few ulps off the clip planes (then kept inside box).
 SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
-  clip::Vertex buffers[2][clip::kMaxVertices];
-  buffers[0][0] = clip::MakeVertex(v0);
-  buffers[0][1] = clip::MakeVertex(v1);
-  buffers[0][2] = clip::MakeVertex(v2);
-  int n = 3;
-  const clip::Vertex* poly = clip::ClipPolygonToBox(buffers[0], buffers[1], &n, box);
+  clip::ClippedTriangle poly(v0, v1, v2, box);
   clip::WidenedBox r;
-  for (int i = 0; i < n; ++i) r.Grow(poly[i]);
+  for (int i = 0; i < poly.n; ++i) r.Grow(poly.v[i]);
   return r.Within(box);
 }
 
@@ -118,16 +129,11 @@ SHEER_CPU_GPU inline Aabb ClipTriangleToBox(Vec3 v0, Vec3 v1, Vec3 v2, const Aab
 // polygon to the box once and splitting it along the plane (each widened as ClipTriangleToBox's).
 SHEER_CPU_GPU inline void SplitClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box, int axis, float split,
                                                Aabb* below, Aabb* above) {
-  clip::Vertex buffers[2][clip::kMaxVertices];
-  buffers[0][0] = clip::MakeVertex(v0);
-  buffers[0][1] = clip::MakeVertex(v1);
-  buffers[0][2] = clip::MakeVertex(v2);
-  int n = 3;
-  const clip::Vertex* poly = clip::ClipPolygonToBox(buffers[0], buffers[1], &n, box);
+  clip::ClippedTriangle poly(v0, v1, v2, box);
   clip::WidenedBox b, a;
-  for (int i = 0; i < n; ++i) {
-    const clip::Vertex& p = poly[i];
-    const clip::Vertex& q = poly[i + 1 == n ? 0 : i + 1];
+  for (int i = 0; i < poly.n; ++i) {
+    const clip::Vertex& p = poly.v[i];
+    const clip::Vertex& q = poly.v[i + 1 == poly.n ? 0 : i + 1];
     float pa = p.c[axis], qa = q.c[axis];
     if (pa <= split) b.Grow(p);
     if (pa >= split) a.Grow(p);
