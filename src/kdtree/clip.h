@@ -11,74 +11,68 @@ namespace clip {
 // A clipped triangle has at most 9 vertices.
 constexpr int kMaxVertices = 16;
 
-// A polygon's vertex with its coordinates in an array, so a plane's axis picks one by address
-// (Vec3's index is a choice among three members, a branch or a select at every use).
+// A polygon's vertex with its coordinates in an array, so a plane's axis picks one by address, as
+// TraverseLeaves keeps the ray by axis (Vec3's index is a choice among three members, a branch or a
+// select at every use).
 struct Vertex {
   float c[3];
 };
 
 SHEER_CPU_GPU inline Vertex MakeVertex(const Vec3& p) { return Vertex{{p.x, p.y, p.z}}; }
 
-// Clips the polygon poly[0, *count) to box (Sutherland-Hodgman), each plane writing into the other
-// of poly and spare; returns the one that holds the result, its vertex count in *count. Planes
-// every vertex lies inside of are skipped.
-SHEER_CPU_GPU inline const Vertex* ClipPolygonToBox(Vertex* poly, Vertex* spare, int* count, const Aabb& box) {
-  const float bound[6] = {box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z};
-  int n = *count;
-  if (n == 0) return poly;
-  // The polygon stays as given up to the first plane some vertex lies outside of (by its box:
-  // every vertex is inside of a plane exactly when its box is), the clipping starts there
-  Vertex lo = poly[0], hi = poly[0];
-  for (int i = 1; i < n; ++i)
-    for (int a = 0; a < 3; ++a) {
-      lo.c[a] = poly[i].c[a] < lo.c[a] ? poly[i].c[a] : lo.c[a];
-      hi.c[a] = poly[i].c[a] > hi.c[a] ? poly[i].c[a] : hi.c[a];
-    }
-  int first = 0;
-  while (first < 6 && (first & 1 ? hi.c[first >> 1] <= bound[first] : lo.c[first >> 1] >= bound[first])) ++first;
-  for (int plane = first; plane < 6 && n > 0; ++plane) {
-    int axis = plane >> 1;
-    bool upper = plane & 1;
-    float v = bound[plane];
-    bool all_in = true;
-    for (int i = 0; i < n; ++i) all_in &= upper ? poly[i].c[axis] <= v : poly[i].c[axis] >= v;
-    if (all_in) continue;
-    int m = 0;
-    for (int i = 0; i < n; ++i) {
-      const Vertex& p = poly[i];
-      const Vertex& q = poly[i + 1 == n ? 0 : i + 1];
-      float pa = p.c[axis], qa = q.c[axis];
-      bool p_in = upper ? pa <= v : pa >= v;
-      bool q_in = upper ? qa <= v : qa >= v;
-      if (p_in && m < kMaxVertices) spare[m++] = p;
-      if (p_in != q_in && m < kMaxVertices) {
-        float t = (v - pa) / (qa - pa);
-        Vertex x;
-        for (int a = 0; a < 3; ++a) x.c[a] = p.c[a] + (q.c[a] - p.c[a]) * t;
-        x.c[axis] = v;
-        spare[m++] = x;
-      }
-    }
-    Vertex* done = spare;
-    spare = poly;
-    poly = done;
-    n = m;
-  }
-  *count = n;
-  return poly;
-}
-
-// The polygon triangle(v0, v1, v2) ∩ box: its vertices v[0, n), which lie in one of its two
-// buffers (a local, never copied).
+// The polygon triangle(v0, v1, v2) ∩ box (Sutherland-Hodgman): its vertices v[0, n), in one of
+// the two buffers the planes write into in turn (a local, never copied). Planes every vertex lies
+// inside of are skipped; up to the first plane some vertex lies outside of, the polygon is the
+// triangle, and its box tells that plane (no NaN: every vertex is inside of a plane exactly when
+// the box is).
 struct ClippedTriangle {
   Vertex buffers[2][kMaxVertices];
   const Vertex* v;
   int n = 3;
   SHEER_CPU_GPU ClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const Aabb& box) {
-    buffers[0][0] = MakeVertex(v0);
-    buffers[0][1] = MakeVertex(v1);
-    buffers[0][2] = MakeVertex(v2);
-    v = ClipPolygonToBox(buffers[0], buffers[1], &n, box);
+    Vertex* poly = buffers[0];
+    Vertex* spare = buffers[1];
+    poly[0] = MakeVertex(v0);
+    poly[1] = MakeVertex(v1);
+    poly[2] = MakeVertex(v2);
+    const float bound[6] = {box.lo.x, box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z};
+    Vertex lo = poly[0], hi = poly[0];
+    for (int i = 1; i < 3; ++i)
+      for (int a = 0; a < 3; ++a) {
+        lo.c[a] = poly[i].c[a] < lo.c[a] ? poly[i].c[a] : lo.c[a];
+        hi.c[a] = poly[i].c[a] > hi.c[a] ? poly[i].c[a] : hi.c[a];
+      }
+    int first = 0;
+    while (first < 6 && (first & 1 ? hi.c[first >> 1] <= bound[first] : lo.c[first >> 1] >= bound[first])) ++first;
+    for (int plane = first; plane < 6 && n > 0; ++plane) {
+      int axis = plane >> 1;
+      bool upper = plane & 1;
+      float b = bound[plane];
+      bool all_in = true;
+      for (int i = 0; i < n; ++i) all_in &= upper ? poly[i].c[axis] <= b : poly[i].c[axis] >= b;
+      if (all_in) continue;
+      int m = 0;
+      for (int i = 0; i < n; ++i) {
+        const Vertex& p = poly[i];
+        const Vertex& q = poly[i + 1 == n ? 0 : i + 1];
+        float pa = p.c[axis], qa = q.c[axis];
+        bool p_in = upper ? pa <= b : pa >= b;
+        bool q_in = upper ? qa <= b : qa >= b;
+        if (p_in && m < kMaxVertices) spare[m++] = p;
+        if (p_in != q_in && m < kMaxVertices) {
+          float t = (b - pa) / (qa - pa);
+          Vertex x;
+          for (int a = 0; a < 3; ++a) x.c[a] = p.c[a] + (q.c[a] - p.c[a]) * t;
+          x.c[axis] = b;
+          spare[m++] = x;
+        }
+      }
+      Vertex* done = spare;
+      spare = poly;
+      poly = done;
+      n = m;
+    }
+    v = poly;
   }
   ClippedTriangle(const ClippedTriangle&) = delete;
   ClippedTriangle& operator=(const ClippedTriangle&) = delete;

@@ -99,7 +99,7 @@ inline bool TakeBlock(const SweepBlock& b, int k, SweepBest* best) {
 void SweepAxesAvx512(const SweepNode& node, SweepBest* best, int* axis) {
   // The first sixteen planes of each axis the node's cost lets through scored before any is taken
   // (their operations overlap; an axis a better split found before it skips wastes its block), then
-  // the axes taken one after another
+  // the axes taken one after another (an axis not scored is skipped there too: the best only falls)
   SweepBlock first[3];
   for (int a = 0; a < 3; ++a)
     if (node.floor[a] < best->cost) first[a] = ScoreBlock(node.axis[a], node.begin[a], node.end[a]);
