@@ -314,10 +314,9 @@ void TraceDistances(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris
   });
 }
 
-// The reflection (lobe 0) or transmission (lobe 1) ray a hit spawns; weight 0 where absent.
-SHEER_CPU_GPU inline Ray LobeRay(const SurfacePoint& sp, const SpecularLobes& lobes, int lobe, Vec3* lobe_weight) {
+// The reflection (lobe 0) or transmission (lobe 1) ray a hit spawns (its weight: the lobes').
+SHEER_CPU_GPU inline Ray LobeRay(const SurfacePoint& sp, const SpecularLobes& lobes, int lobe) {
   Vec3 dir = sp.frame.ToWorld(lobe == 0 ? lobes.reflect_dir : lobes.transmit_dir);
-  *lobe_weight = lobe == 0 ? lobes.reflect_weight : lobes.transmit_weight;
   return Ray{OffsetRayOrigin(sp.p, sp.ng, dir), dir};
 }
 
@@ -338,10 +337,14 @@ void FlagSpawns(const ShadingScene& scene, const TriangleView& tris, uint32_t be
     SurfacePoint sp = MakeSurfacePoint(tris, hit[r]);
     SpecularLobes lobes = Specular(scene.materials[sp.material], sp.frame.ToLocal(-direction[r]));
     for (int lobe = 0; lobe < 2; ++lobe) {
-      Vec3 lobe_weight;
-      Ray ray = LobeRay(sp, lobes, lobe, &lobe_weight);
-      Vec3 path_weight = weight[r] * lobe_weight;
-      bool keep = MaxComponent(path_weight) >= min_path_weight && IsFinite(ray.d);
+      // A lobe too weak to carry (the woven cloth's reflection: none) gets no ray computed
+      Vec3 path_weight = weight[r] * (lobe == 0 ? lobes.reflect_weight : lobes.transmit_weight);
+      bool keep = MaxComponent(path_weight) >= min_path_weight;
+      Ray ray;
+      if (keep) {
+        ray = LobeRay(sp, lobes, lobe);
+        keep = IsFinite(ray.d);
+      }
       flags[2 * i + lobe] = keep ? 1u : 0u;
       if (keep) {
         spawn_origin[2 * i + lobe] = ray.o;
