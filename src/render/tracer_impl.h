@@ -166,11 +166,12 @@ SHEER_CPU_GPU void ShadeGroup(const ShadingScene& scene, const TriangleView& tri
 }
 
 // The order of a tile's camera rays: blocks of kCameraBlockSide x kCameraBlockSide pixels
-// (row-major inside a block, narrower at the image's right edge), block by block across each
-// band of kCameraBlockSide whole rows, so a run of kShadeRun neighbouring rays is a square of the
-// image rather than a strip of one row. Pixels outside whole bands (at the ends of a tile
-// that starts or stops mid-band) keep row order. Pixel(i) is the i-th ray's pixel; every pixel of
-// [first, first + count) comes once.
+// (narrower at the image's right edge), block by block across each band of kCameraBlockSide
+// whole rows, so a run of kShadeRun neighbouring rays is a square of the image rather than a strip
+// of one row. Inside a full block the rays go in Morton order (x and y bits interleaved): a
+// packet's 16 rays are a 4 x 4 square, 4 rays a 2 x 2 one (docs/architecture.md, "Ray order").
+// Pixels outside whole bands (at the ends of a tile that starts or stops mid-band) keep row
+// order. Pixel(i) is the i-th ray's pixel; every pixel of [first, first + count) comes once.
 constexpr uint32_t kCameraBlockSide = 8, kCameraBlockRays = kCameraBlockSide * kCameraBlockSide;
 
 struct CameraOrder {
@@ -185,8 +186,8 @@ struct CameraOrder {
     uint32_t x, y;
     if (k < full * side) {
       uint32_t j = k % kCameraBlockRays;
-      x = k / kCameraBlockRays * side + j % side;
-      y = j / side;
+      x = k / kCameraBlockRays * side + ((j & 1) | (j >> 1 & 2) | (j >> 2 & 4));
+      y = (j >> 1 & 1) | (j >> 2 & 2) | (j >> 3 & 4);
     } else {  // the narrower blocks at the right edge
       uint32_t rest = width - full, j = k - full * side;
       x = full + j % rest;

@@ -2,6 +2,7 @@
 // sheet, the Fresnel split at a glass slab, and a deterministic image.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -229,8 +230,8 @@ TEST(Tracer, SecondaryRaysStopAtTheTraceDepth) {
   }
 }
 
-// The camera rays' order: every pixel of a tile once, for any width and any tile, and a run of
-// 64 rays inside a whole band is an 8 x 8 square of the image.
+// The camera rays' order: every pixel of a tile once, for any width and any tile, and an aligned
+// run of 64, 16 or 4 rays inside a whole band is an 8 x 8, 4 x 4 or 2 x 2 square of the image.
 TEST(Tracer, CameraOrderCoversEveryPixelOnceInSquares) {
   for (uint32_t width : {1u, 7u, 8u, 20u, 44u, 320u})
     for (uint32_t first : {0u, 5u, 8 * width, 8 * width + 3})
@@ -246,11 +247,21 @@ TEST(Tracer, CameraOrderCoversEveryPixelOnceInSquares) {
           ASSERT_EQ(seen[k], 1) << "width " << width << " first " << first << " count " << count << " pixel " << k;
       }
   CameraOrder order = MakeCameraOrder(320, 0, 320 * 320);
-  for (uint32_t i = 0; i < 64; ++i) {
-    uint32_t p = order.Pixel(8 * 320 * 3 + 64 * 5 + i);  // the sixth block of the fourth band
-    EXPECT_EQ(p % 320, 40 + i % 8);
-    EXPECT_EQ(p / 320, 24 + i / 8);
-  }
+  uint32_t block = 8 * 320 * 3 + 64 * 5;  // the sixth block of the fourth band: x 40..47, y 24..31
+  for (uint32_t side : {8u, 4u, 2u})
+    for (uint32_t run = 0; run < 64; run += side * side) {
+      uint32_t x0 = ~0u, y0 = ~0u, x1 = 0, y1 = 0;
+      for (uint32_t i = run; i < run + side * side; ++i) {
+        uint32_t p = order.Pixel(block + i);
+        x0 = std::min(x0, p % 320);
+        x1 = std::max(x1, p % 320);
+        y0 = std::min(y0, p / 320);
+        y1 = std::max(y1, p / 320);
+      }
+      EXPECT_EQ(x1 - x0 + 1, side) << "rays " << run << " to " << run + side * side;
+      EXPECT_EQ(y1 - y0 + 1, side) << "rays " << run << " to " << run + side * side;
+      EXPECT_TRUE(x0 >= 40 && x1 < 48 && y0 >= 24 && y1 < 32) << "rays " << run << " leave the block";
+    }
 }
 
 // The camera level's packets: over several scatter blocks, a short packet at the end and a
