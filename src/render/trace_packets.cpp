@@ -87,7 +87,7 @@ void ShadowPackets::operator()(const Ray* rays, const float* tmax, int lanes, co
 void TraceSharedOriginPackets(const KdTreeView& tree, const PackedLeafTriangles& leaf_tris, uint32_t begin,
                               uint32_t end, const Vec3* origin, const Vec3* direction, Hit* hit) {
   // Packets of consecutive rays: a packet never straddles a scatter block, so its rays are
-  // neighbours in the camera order (two rows of eight pixels of a square)
+  // neighbours in the camera order (a 4 x 4 square of pixels)
   static_assert(kScatterBlock % kPacketRays == 0, "a packet stays within one block of neighbouring rays");
   RayScatter scatter = MakeRayScatter(end - begin);
   ParallelFor<CpuBackend>("tracer.trace_packets", scatter.Size() / kPacketRays, [=](int64_t i) {
