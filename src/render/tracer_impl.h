@@ -173,6 +173,7 @@ SHEER_CPU_GPU void ShadeGroup(const ShadingScene& scene, const TriangleView& tri
 // Pixels outside whole bands (at the ends of a tile that starts or stops mid-band) keep row
 // order. Pixel(i) is the i-th ray's pixel; every pixel of [first, first + count) comes once.
 constexpr uint32_t kCameraBlockSide = 8, kCameraBlockRays = kCameraBlockSide * kCameraBlockSide;
+static_assert(kCameraBlockSide == 8, "CameraOrder decodes a block's Morton index of six bits");
 
 struct CameraOrder {
   uint32_t first = 0, width = 1;
