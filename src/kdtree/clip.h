@@ -20,6 +20,15 @@ struct Vertex {
 
 SHEER_CPU_GPU inline Vertex MakeVertex(const Vec3& p) { return Vertex{{p.x, p.y, p.z}}; }
 
+// Where edge pq crosses the plane x[axis] = s (p and q on either side of it), exactly on the plane.
+SHEER_CPU_GPU inline Vertex Crossing(const Vertex& p, const Vertex& q, int axis, float s) {
+  float t = (s - p.c[axis]) / (q.c[axis] - p.c[axis]);
+  Vertex x;
+  for (int a = 0; a < 3; ++a) x.c[a] = p.c[a] + (q.c[a] - p.c[a]) * t;
+  x.c[axis] = s;
+  return x;
+}
+
 // The polygon triangle(v0, v1, v2) ∩ box (Sutherland-Hodgman): its vertices v[0, n), in one of
 // the two buffers the planes write into in turn (a local, never copied). Planes every vertex lies
 // inside of are skipped; up to the first plane some vertex lies outside of, the polygon is the
@@ -59,13 +68,7 @@ struct ClippedTriangle {
         bool p_in = upper ? pa <= b : pa >= b;
         bool q_in = upper ? qa <= b : qa >= b;
         if (p_in && m < kMaxVertices) spare[m++] = p;
-        if (p_in != q_in && m < kMaxVertices) {
-          float t = (b - pa) / (qa - pa);
-          Vertex x;
-          for (int a = 0; a < 3; ++a) x.c[a] = p.c[a] + (q.c[a] - p.c[a]) * t;
-          x.c[axis] = b;
-          spare[m++] = x;
-        }
+        if (p_in != q_in && m < kMaxVertices) spare[m++] = Crossing(p, q, axis, b);
       }
       Vertex* done = spare;
       spare = poly;
@@ -133,10 +136,7 @@ SHEER_CPU_GPU inline void SplitClippedTriangle(Vec3 v0, Vec3 v1, Vec3 v2, const 
     if (pa >= split) a.Grow(p);
     // An edge crossing the plane adds its crossing point to both sides
     if ((pa < split && qa > split) || (pa > split && qa < split)) {
-      float t = (split - pa) / (qa - pa);
-      clip::Vertex x;
-      for (int c = 0; c < 3; ++c) x.c[c] = p.c[c] + (q.c[c] - p.c[c]) * t;
-      x.c[axis] = split;
+      clip::Vertex x = clip::Crossing(p, q, axis, split);
       b.Grow(x);
       a.Grow(x);
     }
